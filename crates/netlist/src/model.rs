@@ -1,0 +1,261 @@
+//! The checked objects of a netlist: elements in an arena addressed by
+//! [`ElementId`], their resolved inputs, the machine, recorder and run.
+
+use anacomp_patch::{Loc, MachineProfile, SourceFile};
+use petgraph::graph::{DiGraph, NodeIndex};
+
+use crate::loops::AlgebraicLoop;
+
+/// A handle to an element of one netlist (an index into [`Netlist::elements`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct ElementId(pub u32);
+
+impl ElementId {
+    pub fn index(self) -> usize {
+        self.0 as usize
+    }
+}
+
+/// One amplifier input: a source signal through an input resistor of `gain`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Input {
+    pub source: ElementId,
+    pub gain: f64,
+}
+
+/// An integrator's initial condition.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Ic {
+    /// The output starts at this value (machine units).
+    Value(f64),
+    /// The output starts at minus this signal's value in IC mode, as the
+    /// hardware's IC input does.
+    From(ElementId),
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum ElementKind {
+    /// Output = −Σ gᵢ·xᵢ.
+    Summer { inputs: Vec<Input> },
+    /// Output = −x (a unit-gain summer with one input).
+    Inverter { input: ElementId },
+    /// Output = −∫ Σ gᵢ·xᵢ dt, starting from its IC.
+    Integrator { inputs: Vec<Input>, ic: Ic },
+    /// Output = setting · x.
+    Pot {
+        number: Option<u32>,
+        setting: f64,
+        input: ElementId,
+    },
+    /// Output = x · y (machine units).
+    Multiplier { a: ElementId, b: ElementId },
+    /// Output = piecewise-linear table(x), constant beyond the end points.
+    Function {
+        input: ElementId,
+        table: Vec<(f64, f64)>,
+    },
+    /// White Gaussian noise of two-sided intensity q (MU²·s), held over each noise clock period.
+    Noise { intensity: f64, seed: u64 },
+    /// A constant ±1 machine unit.
+    Reference { value: f64 },
+    /// A ramp start + rate·t that follows the modes like an integrator:
+    /// reset in IC, frozen in HOLD.
+    TimeBase { start: f64, rate: f64 },
+}
+
+impl ElementKind {
+    pub fn name(&self) -> &'static str {
+        match self {
+            ElementKind::Summer { .. } => "summer",
+            ElementKind::Inverter { .. } => "inverter",
+            ElementKind::Integrator { .. } => "integrator",
+            ElementKind::Pot { .. } => "pot",
+            ElementKind::Multiplier { .. } => "multiplier",
+            ElementKind::Function { .. } => "function",
+            ElementKind::Noise { .. } => "noise",
+            ElementKind::Reference { .. } => "reference",
+            ElementKind::TimeBase { .. } => "timebase",
+        }
+    }
+
+    /// Elements with an operational amplifier (or a multiplier's output stage),
+    /// whose outputs can overload and whose peaks the operator reads.
+    pub fn is_amplifier(&self) -> bool {
+        matches!(
+            self,
+            ElementKind::Summer { .. }
+                | ElementKind::Inverter { .. }
+                | ElementKind::Integrator { .. }
+                | ElementKind::Multiplier { .. }
+        )
+    }
+
+    /// Elements whose output is a state of the machine (cut points of the graph).
+    pub fn is_state(&self) -> bool {
+        matches!(
+            self,
+            ElementKind::Integrator { .. } | ElementKind::TimeBase { .. }
+        )
+    }
+
+    /// The signals this element reads while computing, in input order
+    /// (IC inputs are not included: they are read only in IC mode).
+    pub fn sources(&self) -> Vec<ElementId> {
+        match self {
+            ElementKind::Summer { inputs } | ElementKind::Integrator { inputs, .. } => {
+                inputs.iter().map(|i| i.source).collect()
+            }
+            ElementKind::Inverter { input }
+            | ElementKind::Pot { input, .. }
+            | ElementKind::Function { input, .. } => vec![*input],
+            ElementKind::Multiplier { a, b } => vec![*a, *b],
+            ElementKind::Noise { .. } | ElementKind::Reference { .. } | ElementKind::TimeBase { .. } => {
+                vec![]
+            }
+        }
+    }
+}
+
+/// What the patch says an element represents: kept through every pass so a
+/// pot sheet or an adjoint patch can still say where each number came from.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Provenance {
+    pub definition: Option<String>,
+    pub equation: Option<String>,
+    pub note: Option<String>,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Element {
+    pub name: String,
+    pub kind: ElementKind,
+    pub provenance: Provenance,
+    /// Where the element is written in the patch file.
+    pub loc: Loc,
+    /// The amplifier or pot number printed on the sheet, if any.
+    pub number: Option<u32>,
+}
+
+/// A recorder pen.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Channel {
+    pub signal: ElementId,
+    pub label: String,
+    pub units: String,
+    /// Physical value of one machine unit.
+    pub max: f64,
+    pub per_division: Option<f64>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mode {
+    /// Integrators held at their initial conditions.
+    Ic,
+    /// Compute.
+    Op,
+    /// Integrators frozen, outputs held.
+    Hold,
+}
+
+impl Mode {
+    pub fn name(self) -> &'static str {
+        match self {
+            Mode::Ic => "IC",
+            Mode::Op => "OP",
+            Mode::Hold => "HOLD",
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ModeSegment {
+    pub mode: Mode,
+    /// Machine seconds.
+    pub duration: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Method {
+    Rk4 { dt: f64 },
+    Dopri5 { rtol: f64, atol: f64 },
+}
+
+/// The run settings with every default filled in.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunConfig {
+    pub method: Method,
+    /// Recorder sampling interval, machine seconds.
+    pub sample: f64,
+    /// Machine seconds per problem second.
+    pub time_scale: f64,
+    /// Noise hold interval, machine seconds.
+    pub noise_clock: f64,
+    pub modes: Vec<ModeSegment>,
+}
+
+impl RunConfig {
+    pub const DEFAULT_DT: f64 = 1e-3;
+    pub const DEFAULT_RTOL: f64 = 1e-8;
+    pub const DEFAULT_ATOL: f64 = 1e-10;
+    pub const DEFAULT_SAMPLE: f64 = 1e-2;
+    pub const DEFAULT_OP_SECONDS: f64 = 10.0;
+
+    /// Total machine time of the mode sequence.
+    pub fn duration(&self) -> f64 {
+        self.modes.iter().map(|m| m.duration).sum()
+    }
+}
+
+/// A validated patch.
+#[derive(Debug, Clone)]
+pub struct Netlist {
+    pub title: String,
+    pub source: Option<String>,
+    pub notes: Option<String>,
+    pub machine: MachineProfile,
+    pub elements: Vec<Element>,
+    pub channels: Vec<Channel>,
+    pub run: RunConfig,
+    /// Every algebraic loop, in the order found.
+    pub loops: Vec<AlgebraicLoop>,
+    /// Signal flow: an edge from each source to each element reading it
+    /// (IC inputs included, marked by [`Edge::Ic`]).
+    pub graph: DiGraph<ElementId, Edge>,
+    /// The file the netlist came from, for diagnostics of later passes.
+    pub file: SourceFile,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Edge {
+    /// The `index`-th input of the consumer, through `gain` (1 for pots,
+    /// multipliers and function generators).
+    Input { index: usize, gain: f64 },
+    /// An integrator's IC input.
+    Ic,
+}
+
+impl Netlist {
+    pub fn element(&self, id: ElementId) -> &Element {
+        &self.elements[id.index()]
+    }
+
+    pub fn ids(&self) -> impl Iterator<Item = ElementId> + '_ {
+        (0..self.elements.len() as u32).map(ElementId)
+    }
+
+    /// Looks an element up by name (a linear scan: for set-up code, not loops).
+    pub fn find(&self, name: &str) -> Option<ElementId> {
+        self.elements
+            .iter()
+            .position(|e| e.name == name)
+            .map(|i| ElementId(i as u32))
+    }
+
+    pub fn node(&self, id: ElementId) -> NodeIndex {
+        NodeIndex::new(id.index())
+    }
+
+    pub fn name(&self, id: ElementId) -> &str {
+        &self.elements[id.index()].name
+    }
+}

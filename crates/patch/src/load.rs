@@ -1,0 +1,239 @@
+//! Reading a patch file: size limit, YAML parsing with bounded alias
+//! expansion, and translation of parser errors into [`Diagnostic`]s with the
+//! file, line and column.
+
+use std::io::Read;
+use std::path::Path;
+
+use crate::diagnostic::{Diagnostic, Loc, SourceFile};
+use crate::model::PatchFile;
+
+/// Patch files are a few kilobytes; anything past this is refused before
+/// parsing so a wrong file (a trace dump, a binary) cannot eat memory.
+pub const MAX_PATCH_BYTES: u64 = 4 * 1024 * 1024;
+
+/// A parsed patch and the text it came from.
+#[derive(Debug, Clone)]
+pub struct Patch {
+    pub source: SourceFile,
+    pub file: PatchFile,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum LoadError {
+    #[error("cannot read patch file {path}: {source}")]
+    Io {
+        path: String,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error(
+        "{path}: the file is {size} bytes, over the {limit}-byte limit for a patch file \
+         (a patchboard is a few kilobytes; is this the right file?)"
+    )]
+    TooLarge { path: String, size: u64, limit: u64 },
+    #[error("{}", .file.render(.diagnostic))]
+    Parse {
+        file: SourceFile,
+        diagnostic: Diagnostic,
+    },
+}
+
+impl LoadError {
+    /// The diagnostic behind a parse error, for tests and JSON output.
+    pub fn diagnostic(&self) -> Option<&Diagnostic> {
+        match self {
+            LoadError::Parse { diagnostic, .. } => Some(diagnostic),
+            _ => None,
+        }
+    }
+}
+
+
+/// Reads and parses a patch file from disk.
+pub fn load_file(path: &Path) -> Result<Patch, LoadError> {
+    let name = path.display().to_string();
+    let io = |source| LoadError::Io {
+        path: name.clone(),
+        source,
+    };
+    let f = std::fs::File::open(path).map_err(io)?;
+    let size = f.metadata().map_err(io)?.len();
+    if size > MAX_PATCH_BYTES {
+        return Err(LoadError::TooLarge {
+            path: name,
+            size,
+            limit: MAX_PATCH_BYTES,
+        });
+    }
+    let mut bytes = Vec::with_capacity(size as usize);
+    // take() guards against a file that grows between metadata() and read().
+    f.take(MAX_PATCH_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(io)?;
+    if bytes.len() as u64 > MAX_PATCH_BYTES {
+        return Err(LoadError::TooLarge {
+            path: name,
+            size: bytes.len() as u64,
+            limit: MAX_PATCH_BYTES,
+        });
+    }
+    let text = match String::from_utf8(bytes) {
+        Ok(t) => t,
+        Err(e) => {
+            let good = &e.as_bytes()[..e.utf8_error().valid_up_to()];
+            let line = good.iter().filter(|&&b| b == b'\n').count() as u32 + 1;
+            let col = good.iter().rev().take_while(|&&b| b != b'\n').count() as u32 + 1;
+            let text = String::from_utf8_lossy(e.as_bytes()).into_owned();
+            return Err(LoadError::Parse {
+                file: SourceFile::new(name, text),
+                diagnostic: Diagnostic::error(
+                    "not-utf8",
+                    "the file is not UTF-8 text, so it is not a patch file",
+                    Loc { line, col },
+                )
+                .hint("patch files are YAML text; see docs/patch-format.md"),
+            });
+        }
+    };
+    load_str(&name, &text)
+}
+
+/// Parses patch text; `name` is used in diagnostics.
+pub fn load_str(name: &str, text: &str) -> Result<Patch, LoadError> {
+    let file = SourceFile::new(name, text);
+    let fail = |diagnostic: Diagnostic| LoadError::Parse {
+        file: file.clone(),
+        diagnostic,
+    };
+    if text.len() as u64 > MAX_PATCH_BYTES {
+        return Err(LoadError::TooLarge {
+            path: name.to_string(),
+            size: text.len() as u64,
+            limit: MAX_PATCH_BYTES,
+        });
+    }
+    let meaningful = text
+        .lines()
+        .map(str::trim)
+        .any(|l| !l.is_empty() && !l.starts_with('#') && l != "---" && l != "...");
+    if !meaningful {
+        return Err(fail(
+            Diagnostic::error("empty-file", "the patch file is empty", Loc { line: 1, col: 1 })
+                .hint("a patch needs at least `title`, `machine` and `elements`; see docs/patch-format.md"),
+        ));
+    }
+    let options = serde_saphyr::options! { with_snippet: false };
+    match serde_saphyr::from_str_with_options::<PatchFile>(text, options) {
+        Ok(patch) => Ok(Patch {
+            source: file.clone(),
+            file: patch,
+        }),
+        Err(e) => Err(fail(classify(&e))),
+    }
+}
+
+/// Turns a serde-saphyr error into a diagnostic with a stable code and a hint.
+fn classify(e: &serde_saphyr::Error) -> Diagnostic {
+    let loc = e
+        .location()
+        .map(|l| Loc {
+            line: l.line() as u32,
+            col: l.column() as u32,
+        })
+        .unwrap_or(Loc { line: 1, col: 1 });
+    let full = e.without_snippet().to_string();
+    // The parser appends its own " at line L, column C"; we print the location ourselves.
+    let msg = match full.rfind(" at line ") {
+        Some(i) => full[..i].to_string(),
+        None => full.clone(),
+    };
+    let top_level_fields = "expected one of `title`";
+    if msg.contains("budget") || msg.contains("alias") && msg.contains("limit") {
+        Diagnostic::error("yaml-budget", format!("the YAML is too expensive to expand: {msg}"), loc)
+            .hint("patch files have no use for deep alias chains; write the elements out")
+    } else if msg.starts_with("duplicate mapping key") {
+        let key = msg
+            .trim_start_matches("duplicate mapping key:")
+            .split(',')
+            .next()
+            .unwrap_or("")
+            .trim();
+        Diagnostic::error("duplicate-key", format!("the key `{key}` appears twice in the same mapping"), loc)
+            .hint("remove one of them; YAML keeps only one value per key")
+    } else if msg.contains(top_level_fields) || (loc == Loc { line: 1, col: 1 } && msg.contains("expected mapping")) {
+        Diagnostic::error("not-a-patch", format!("this is not an anacomp patch file ({msg})"), loc)
+            .hint("a patch file is a YAML mapping with `title`, `machine` and `elements`; see docs/patch-format.md")
+    } else if msg.starts_with("unknown field") {
+        Diagnostic::error("unknown-field", msg, loc)
+            .hint("check the spelling; docs/patch-format.md lists the fields of each section")
+    } else if msg.starts_with("missing field") {
+        Diagnostic::error("missing-field", msg, loc).hint("add the field; docs/patch-format.md shows a complete example")
+    } else if msg.starts_with("invalid type") || msg.starts_with("invalid value") || msg.contains("invalid floating") || msg.contains("invalid integer") {
+        Diagnostic::error("wrong-type", msg, loc).hint("check the value's type: numbers, names and lists as in docs/patch-format.md")
+    } else {
+        Diagnostic::error("yaml-syntax", format!("YAML syntax error: {msg}"), loc)
+            .hint("check indentation, brackets and quotes on this line or the one before")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const OK: &str = "title: t\nmachine: { preset: er1193 }\nelements:\n  - id: A1\n    kind: integrator\n    inputs: [{from: R, gain: 1}]\n  - { id: R, kind: reference, value: 1 }\n";
+
+    #[test]
+    fn parses_with_locations() {
+        let p = load_str("p.yaml", OK).unwrap();
+        let els = &p.file.elements.value;
+        assert_eq!(els.len(), 2);
+        assert_eq!(els[0].loc, Loc { line: 4, col: 5 });
+        assert_eq!(els[0].value.id.value, "A1");
+        let inp = &els[0].value.inputs.as_ref().unwrap().value[0];
+        assert_eq!(inp.value.from.loc.line, 6);
+    }
+
+    fn code(text: &str) -> (&'static str, Loc) {
+        let e = load_str("p.yaml", text).unwrap_err();
+        let d = e.diagnostic().expect("a parse diagnostic");
+        (d.code, d.loc)
+    }
+
+    #[test]
+    fn classifies_errors() {
+        assert_eq!(code("").0, "empty-file");
+        assert_eq!(code("# only a comment\n\n").0, "empty-file");
+        assert_eq!(code("just words").0, "not-a-patch");
+        assert_eq!(code("foo: 1\nbar: 2\n").0, "not-a-patch");
+        assert_eq!(code("title: t\nmachine: {}\nelements: [\n").0, "yaml-syntax");
+        let (c, l) = code("title: t\nmachine: {}\nelements:\n  - id: A\n    kind: summer\n    bogus: 1\n");
+        assert_eq!((c, l), ("unknown-field", Loc { line: 6, col: 5 }));
+        let (c, l) = code("title: t\nmachine: {}\nelements:\n  - id: A\n    id: B\n    kind: summer\n");
+        assert_eq!(c, "duplicate-key");
+        assert_eq!(l.line, 5);
+        assert_eq!(code("title: t\nmachine: {}\nelements:\n  - id: A\n    kind: pot\n    setting: abc\n").0, "wrong-type");
+    }
+
+    #[test]
+    fn alias_bomb_is_refused_quickly() {
+        let mut s = String::from("a0: &a0 [x, x, x, x, x, x, x, x, x, x]\n");
+        for i in 1..12 {
+            s.push_str(&format!(
+                "a{i}: &a{i} [*a{p}, *a{p}, *a{p}, *a{p}, *a{p}, *a{p}, *a{p}, *a{p}, *a{p}, *a{p}]\n",
+                p = i - 1
+            ));
+        }
+        s.push_str("title: t\nmachine: {}\nelements: *a11\n");
+        let t0 = std::time::Instant::now();
+        let e = load_str("bomb.yaml", &s).unwrap_err();
+        assert!(t0.elapsed().as_secs() < 5, "alias expansion must be bounded");
+        assert!(e.diagnostic().is_some());
+    }
+
+    #[test]
+    fn too_large_is_refused() {
+        let big = "#".repeat(MAX_PATCH_BYTES as usize + 10);
+        assert!(matches!(load_str("big.yaml", &big), Err(LoadError::TooLarge { .. })));
+    }
+}

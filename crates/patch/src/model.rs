@@ -1,0 +1,227 @@
+//! The serde structures of a patch file, exactly as written by the operator.
+//!
+//! Every value the validator may complain about is wrapped in [`Sp`], which
+//! carries its line and column. Elements are one flat struct with a `kind`
+//! field rather than a tagged enum: serde buffers tagged enums and loses the
+//! location of a bad field, and a flat struct also lets the validator say
+//! "`setting` is not a field of an integrator" instead of a generic serde error.
+
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+use crate::diagnostic::Loc;
+
+/// A value with the place in the patch file it came from.
+///
+/// Patches built in code (the adjoint pass, tests) use [`Sp::new`], whose
+/// location is [`Loc::UNKNOWN`].
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Sp<T> {
+    pub value: T,
+    pub loc: Loc,
+}
+
+impl<T> Sp<T> {
+    pub fn new(value: T) -> Self {
+        Sp {
+            value,
+            loc: Loc::UNKNOWN,
+        }
+    }
+}
+
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for Sp<T> {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let s = serde_saphyr::Spanned::<T>::deserialize(d)?;
+        Ok(Sp {
+            value: s.value,
+            loc: Loc {
+                line: s.referenced.line() as u32,
+                col: s.referenced.column() as u32,
+            },
+        })
+    }
+}
+
+impl<T: Serialize> Serialize for Sp<T> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        self.value.serialize(s)
+    }
+}
+
+/// The whole patch file.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct PatchFile {
+    /// Shown on the recorder chart and in every summary.
+    pub title: Sp<String>,
+    /// Where the patch comes from: report, figure, page.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub source: Option<String>,
+    /// Free text for the operator.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub notes: Option<String>,
+    pub machine: Sp<MachineSpec>,
+    pub elements: Sp<Vec<Sp<ElementSpec>>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub recorder: Option<RecorderSpec>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub run: Option<Sp<RunSpec>>,
+}
+
+/// The computer the patch was drawn for. A `preset` fills in the rest; any
+/// field given explicitly overrides the preset.
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct MachineSpec {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub preset: Option<Sp<String>>,
+    /// Volts that correspond to one machine unit.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reference_volts: Option<Sp<f64>>,
+    /// The input gains the amplifiers offer (resistor ratios), e.g. [1, 4, 10].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gains: Option<Sp<Vec<f64>>>,
+    /// |output| in machine units above which an amplifier is overloaded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub overload: Option<Sp<f64>>,
+}
+
+/// One amplifier input: which signal and through which input resistor.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct InputSpec {
+    pub from: Sp<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gain: Option<Sp<f64>>,
+}
+
+impl InputSpec {
+    pub fn new(from: impl Into<String>, gain: f64) -> Self {
+        InputSpec {
+            from: Sp::new(from.into()),
+            gain: Some(Sp::new(gain)),
+        }
+    }
+}
+
+/// One element of the patchboard. Which fields apply depends on `kind`;
+/// the validator rejects the others by name.
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ElementSpec {
+    /// The name used to wire to this element's output (e.g. `A12`, `P31`).
+    pub id: Sp<String>,
+    /// summer, inverter, integrator, pot, multiplier, function, noise,
+    /// reference, timebase.
+    pub kind: Sp<String>,
+    /// The number printed on the machine's sheet (pot or amplifier number).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub number: Option<Sp<u32>>,
+    /// Summer, inverter, integrator and multiplier inputs.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub inputs: Option<Sp<Vec<Sp<InputSpec>>>>,
+    /// The single input of a pot or function generator.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub input: Option<Sp<String>>,
+    /// Pot setting, in [0, 1].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub setting: Option<Sp<f64>>,
+    /// Integrator initial output, machine units.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ic: Option<Sp<f64>>,
+    /// Integrator IC input (the output starts at minus this signal, as on the machine).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ic_from: Option<Sp<String>>,
+    /// Function generator breakpoints `[x, y]`, x increasing.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub table: Option<Sp<Vec<[f64; 2]>>>,
+    /// Noise: two-sided intensity q in machine units² · s (⟨n(t)n(t+τ)⟩ = q δ(τ)).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub intensity: Option<Sp<f64>>,
+    /// Noise: the seed of its random sequence.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seed: Option<Sp<u64>>,
+    /// Reference source: +1 or −1 machine unit.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub value: Option<Sp<f64>>,
+    /// Time base: output at the start of the run, machine units.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start: Option<Sp<f64>>,
+    /// Time base: machine units per machine second.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rate: Option<Sp<f64>>,
+    /// Provenance: what the element represents, as printed (e.g. a pot definition).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub definition: Option<String>,
+    /// Provenance: the equation the element serves, e.g. "Appendix A (1)".
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub equation: Option<String>,
+    /// Provenance: free text (readings, sign choices, origin of a generated element).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub note: Option<String>,
+}
+
+/// The recorder: which outputs get a pen.
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RecorderSpec {
+    #[serde(default)]
+    pub channels: Vec<Sp<ChannelSpec>>,
+}
+
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ChannelSpec {
+    /// Element whose output is recorded.
+    pub signal: Sp<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub label: Option<String>,
+    /// Physical units of the recorded quantity.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub units: Option<String>,
+    /// Physical value of one machine unit (the max value of the scaling sheet).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max: Option<Sp<f64>>,
+    /// Chart scale: physical units per division.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub per_division: Option<Sp<f64>>,
+}
+
+/// How the patch is run by default; the CLI can override each field.
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunSpec {
+    /// rk4 or dopri5.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub method: Option<Sp<String>>,
+    /// Fixed step (rk4), machine seconds.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dt: Option<Sp<f64>>,
+    /// Relative tolerance (dopri5).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rtol: Option<Sp<f64>>,
+    /// Absolute tolerance (dopri5), machine units.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub atol: Option<Sp<f64>>,
+    /// Recorder sampling interval, machine seconds.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sample: Option<Sp<f64>>,
+    /// Machine seconds per problem second.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub time_scale: Option<Sp<f64>>,
+    /// Hold interval of the noise generators, machine seconds.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub noise_clock: Option<Sp<f64>>,
+    /// The mode sequence, e.g. IC 0 s, OP 10 s, HOLD 1 s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub modes: Option<Sp<Vec<Sp<ModeSpec>>>>,
+}
+
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModeSpec {
+    /// ic, op or hold.
+    pub mode: Sp<String>,
+    /// Machine seconds spent in this mode.
+    pub duration: Sp<f64>,
+}
