@@ -1,0 +1,399 @@
+//! Evaluating the tape: the inner loop of every run.
+
+use anacomp_netlist::Mode;
+
+use crate::compile::{LoopBlock, Op, Program, StateIc, StateKind};
+use crate::noise::gaussian;
+
+/// The mutable side of a program: one value per slot and loop scratch.
+/// Several workspaces can share one program (parallel sweeps).
+#[derive(Debug, Clone)]
+pub struct Workspace {
+    pub values: Vec<f64>,
+    scratch: Vec<f64>,
+}
+
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum EvalError {
+    #[error(
+        "the nonlinear algebraic loop {cycle} did not converge after {iterations} Newton iterations \
+         (residual {residual:.3e}); the loop may have no solution at this point, \
+         or it may need an integrator to break it"
+    )]
+    LoopDidNotConverge {
+        cycle: String,
+        iterations: usize,
+        residual: f64,
+    },
+    #[error("the IC inputs depend on each other through the integrators {names}; IC mode cannot settle")]
+    IcLoop { names: String },
+}
+
+const NEWTON_MAX_ITER: usize = 50;
+
+impl Program {
+    pub fn new_workspace(&self) -> Workspace {
+        let mut values = vec![0.0; self.n_slots];
+        for &(s, v) in &self.constants {
+            values[s as usize] = v;
+        }
+        Workspace {
+            values,
+            scratch: vec![0.0; self.scratch_len],
+        }
+    }
+
+    /// Sets every noise generator to its value for noise period `tick` of
+    /// length `clock`: a held Gaussian of variance q/clock, whose integral
+    /// over time has the variance of white noise of intensity q.
+    pub fn set_noise(&self, ws: &mut Workspace, tick: u64, clock: f64) {
+        let inv = 1.0 / clock.sqrt();
+        for &(s, sq, seed) in &self.noises {
+            ws.values[s as usize] = sq * inv * gaussian(seed, tick);
+        }
+    }
+
+    /// Computes every slot from the state vector `y`.
+    pub fn eval(&self, ws: &mut Workspace, y: &[f64]) -> Result<(), EvalError> {
+        let v = &mut ws.values;
+        for (k, &(s, _)) in self.states.iter().enumerate() {
+            v[s as usize] = y[k];
+        }
+        for op in &self.tape {
+            match *op {
+                Op::Loop { index } => self.solve_loop(&self.loops[index as usize], v, &mut ws.scratch)?,
+                op => {
+                    let x = self.op_value(op, v);
+                    v[op.out() as usize] = x;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    #[inline(always)]
+    fn op_value(&self, op: Op, v: &[f64]) -> f64 {
+        match op {
+            Op::Sum { start, end, .. } => {
+                let mut acc = 0.0;
+                for t in &self.terms[start as usize..end as usize] {
+                    acc += t.gain * v[t.src as usize];
+                }
+                -acc
+            }
+            Op::Neg { src, .. } => -v[src as usize],
+            Op::Scale { src, k, .. } => k * v[src as usize],
+            Op::Mul { a, b, .. } => v[a as usize] * v[b as usize],
+            Op::Fun { src, start, end, .. } => interpolate(&self.tables[start as usize..end as usize], v[src as usize]),
+            Op::Loop { .. } => unreachable!("loops are solved as blocks"),
+        }
+    }
+
+    fn solve_loop(&self, block: &LoopBlock, v: &mut [f64], scratch: &mut [f64]) -> Result<(), EvalError> {
+        let k = block.ops.len();
+        if let Some(inv) = &block.inverse {
+            // u = the members evaluated with the loop opened (members read as 0).
+            let (u, _) = scratch.split_at_mut(k);
+            for op in &block.ops {
+                v[op.out() as usize] = 0.0;
+            }
+            for (i, op) in block.ops.iter().enumerate() {
+                u[i] = self.op_value(*op, v);
+            }
+            for (r, op) in block.ops.iter().enumerate() {
+                let row = &inv[r * k..(r + 1) * k];
+                let x: f64 = row.iter().zip(u.iter()).map(|(a, b)| a * b).sum();
+                v[op.out() as usize] = x;
+            }
+            return Ok(());
+        }
+        // Newton on r(x) = x − f(x), warm-started from the previous values.
+        let (x, rest) = scratch.split_at_mut(k);
+        let (r, rest) = rest.split_at_mut(k);
+        let (dx, rest) = rest.split_at_mut(k);
+        let (fx, rest) = rest.split_at_mut(k);
+        let jac = &mut rest[..k * k];
+        for (i, op) in block.ops.iter().enumerate() {
+            x[i] = v[op.out() as usize];
+        }
+        let mut residual = f64::INFINITY;
+        for _ in 0..NEWTON_MAX_ITER {
+            self.loop_residual(block, v, x, fx, r);
+            residual = r.iter().fold(0.0f64, |m, e| m.max(e.abs()));
+            let scale = x.iter().fold(1.0f64, |m, e| m.max(e.abs()));
+            if residual <= 1e-13 * scale {
+                for (i, op) in block.ops.iter().enumerate() {
+                    v[op.out() as usize] = x[i];
+                }
+                return Ok(());
+            }
+            // Forward-difference Jacobian of r.
+            for c in 0..k {
+                let h = 1e-7 * x[c].abs().max(1.0);
+                let keep = x[c];
+                x[c] = keep + h;
+                self.loop_residual(block, v, x, fx, dx);
+                x[c] = keep;
+                for row in 0..k {
+                    jac[row * k + c] = (dx[row] - r[row]) / h;
+                }
+            }
+            for i in 0..k {
+                dx[i] = -r[i];
+            }
+            if !solve_in_place(jac, dx, k) {
+                break;
+            }
+            for i in 0..k {
+                x[i] += dx[i];
+            }
+            if x.iter().any(|e| !e.is_finite()) {
+                break;
+            }
+        }
+        Err(EvalError::LoopDidNotConverge {
+            cycle: block.name.clone(),
+            iterations: NEWTON_MAX_ITER,
+            residual,
+        })
+    }
+
+    fn loop_residual(&self, block: &LoopBlock, v: &mut [f64], x: &[f64], fx: &mut [f64], r: &mut [f64]) {
+        for (i, op) in block.ops.iter().enumerate() {
+            v[op.out() as usize] = x[i];
+        }
+        for (i, op) in block.ops.iter().enumerate() {
+            fx[i] = self.op_value(*op, v);
+        }
+        for i in 0..x.len() {
+            r[i] = x[i] - fx[i];
+        }
+    }
+
+    /// State derivatives in `mode`, from values computed by [`Program::eval`].
+    pub fn derivs(&self, ws: &Workspace, mode: Mode, dy: &mut [f64]) {
+        if mode != Mode::Op {
+            dy.fill(0.0);
+            return;
+        }
+        let v = &ws.values;
+        for (k, &(_, kind)) in self.states.iter().enumerate() {
+            dy[k] = match kind {
+                StateKind::Integrator { start, end, .. } => {
+                    let mut acc = 0.0;
+                    for t in &self.terms[start as usize..end as usize] {
+                        acc += t.gain * v[t.src as usize];
+                    }
+                    -acc
+                }
+                StateKind::TimeBase { rate, .. } => rate,
+            };
+        }
+    }
+
+    /// The right-hand side in one call: eval then derivs.
+    pub fn rhs(&self, ws: &mut Workspace, mode: Mode, y: &[f64], dy: &mut [f64]) -> Result<(), EvalError> {
+        self.eval(ws, y)?;
+        self.derivs(ws, mode, dy);
+        Ok(())
+    }
+
+    /// The state in IC mode: numeric ICs directly, IC inputs by letting the
+    /// IC network settle (each pass fixes at least one more integrator when
+    /// the IC inputs do not depend on one another).
+    pub fn initial_state(&self, ws: &mut Workspace, y: &mut [f64]) -> Result<(), EvalError> {
+        for (k, &(_, kind)) in self.states.iter().enumerate() {
+            y[k] = match kind {
+                StateKind::Integrator { ic: StateIc::Value(v), .. } => v,
+                StateKind::Integrator { ic: StateIc::From(_), .. } => 0.0,
+                StateKind::TimeBase { start, .. } => start,
+            };
+        }
+        let dependent: Vec<(usize, u32)> = self
+            .states
+            .iter()
+            .enumerate()
+            .filter_map(|(k, &(_, kind))| match kind {
+                StateKind::Integrator { ic: StateIc::From(s), .. } => Some((k, s)),
+                _ => None,
+            })
+            .collect();
+        if dependent.is_empty() {
+            return self.eval(ws, y);
+        }
+        for _ in 0..=dependent.len() + 1 {
+            self.eval(ws, y)?;
+            let mut changed = false;
+            for &(k, s) in &dependent {
+                let new = -ws.values[s as usize];
+                if new.to_bits() != y[k].to_bits() {
+                    y[k] = new;
+                    changed = true;
+                }
+            }
+            if !changed {
+                return Ok(());
+            }
+        }
+        let names = dependent
+            .iter()
+            .map(|&(k, _)| self.names[self.states[k].0 as usize].clone())
+            .collect::<Vec<_>>()
+            .join(", ");
+        Err(EvalError::IcLoop { names })
+    }
+
+    /// The first slot, in evaluation order (states first), holding a NaN or
+    /// infinity; used to name the culprit when a run goes non-finite.
+    pub fn first_non_finite(&self, ws: &Workspace) -> Option<u32> {
+        let v = &ws.values;
+        self.states
+            .iter()
+            .map(|s| s.0)
+            .chain(self.evaluation_order())
+            .find(|&s| !v[s as usize].is_finite())
+    }
+}
+
+/// Piecewise-linear table lookup, held constant beyond the end points as a
+/// diode function generator saturates.
+#[inline]
+pub(crate) fn interpolate(table: &[(f64, f64)], x: f64) -> f64 {
+    let n = table.len();
+    if x <= table[0].0 {
+        return table[0].1;
+    }
+    if x >= table[n - 1].0 {
+        return table[n - 1].1;
+    }
+    let i = table.partition_point(|p| p.0 <= x);
+    let (x0, y0) = table[i - 1];
+    let (x1, y1) = table[i];
+    y0 + (y1 - y0) * (x - x0) / (x1 - x0)
+}
+
+/// Gaussian elimination with partial pivoting on a row-major k×k matrix;
+/// the solution replaces `b`. Returns false on a singular matrix.
+fn solve_in_place(a: &mut [f64], b: &mut [f64], k: usize) -> bool {
+    for col in 0..k {
+        let mut piv = col;
+        for r in col + 1..k {
+            if a[r * k + col].abs() > a[piv * k + col].abs() {
+                piv = r;
+            }
+        }
+        if a[piv * k + col].abs() < 1e-300 {
+            return false;
+        }
+        if piv != col {
+            for c in 0..k {
+                a.swap(piv * k + c, col * k + c);
+            }
+            b.swap(piv, col);
+        }
+        let d = a[col * k + col];
+        for r in col + 1..k {
+            let f = a[r * k + col] / d;
+            if f != 0.0 {
+                for c in col..k {
+                    a[r * k + c] -= f * a[col * k + c];
+                }
+                b[r] -= f * b[col];
+            }
+        }
+    }
+    for col in (0..k).rev() {
+        let mut s = b[col];
+        for c in col + 1..k {
+            s -= a[col * k + c] * b[c];
+        }
+        b[col] = s / a[col * k + col];
+    }
+    true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::CompileError;
+    use anacomp_netlist::{validate, ValidateOptions};
+
+    fn program(yaml: &str) -> Program {
+        let p = anacomp_patch::load_str("t.yaml", yaml).unwrap();
+        let (n, _) = validate(&p, ValidateOptions::default()).unwrap();
+        Program::compile(&n).unwrap()
+    }
+
+    const HEAD: &str = "title: t\nmachine: { preset: er1193 }\nelements:\n";
+
+    #[test]
+    fn interpolation_is_linear_and_clamped() {
+        let t = [(0.0, 0.0), (1.0, 2.0), (3.0, -2.0)];
+        assert_eq!(interpolate(&t, -1.0), 0.0);
+        assert_eq!(interpolate(&t, 0.5), 1.0);
+        assert_eq!(interpolate(&t, 1.0), 2.0);
+        assert!((interpolate(&t, 2.0) - 0.0).abs() < 1e-15);
+        assert_eq!(interpolate(&t, 9.0), -2.0);
+    }
+
+    #[test]
+    fn linear_loop_is_solved_exactly() {
+        // x = −(r + 4·p), p = 0.5·x  ⇒  x = −r − 2x  ⇒  x = −r/3.
+        let y = format!(
+            "{HEAD}  - {{id: R, kind: reference, value: 1}}\n  - {{id: X, kind: summer, inputs: [{{from: R}}, {{from: P, gain: 4}}]}}\n  - {{id: P, kind: pot, setting: 0.5, input: X}}\n"
+        );
+        let prog = program(&y);
+        let mut ws = prog.new_workspace();
+        prog.eval(&mut ws, &[]).unwrap();
+        assert!((ws.values[1] + 1.0 / 3.0).abs() < 1e-15, "x = {}", ws.values[1]);
+        assert!((ws.values[2] + 1.0 / 6.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn nonlinear_loop_by_newton() {
+        // x = −(m − r)·… : x = −(x·x) + 0.5 ⇒ x² + x − 0.5 = 0, root near 0.366.
+        let y = format!(
+            "{HEAD}  - {{id: R, kind: reference, value: -1}}\n  - {{id: H, kind: pot, setting: 0.5, input: R}}\n  - {{id: M, kind: multiplier, inputs: [{{from: X}}, {{from: X}}]}}\n  - {{id: X, kind: summer, inputs: [{{from: M}}, {{from: H}}]}}\n"
+        );
+        let prog = program(&y);
+        let mut ws = prog.new_workspace();
+        prog.eval(&mut ws, &[]).unwrap();
+        let want = (-1.0 + 3.0f64.sqrt()) / 2.0;
+        assert!((ws.values[3] - want).abs() < 1e-12, "x = {} want {want}", ws.values[3]);
+    }
+
+    #[test]
+    fn nonconvergent_loop_is_reported() {
+        // X = −(N + R) with N = −x², R = −1: x = x² + 1 has no real root.
+        let y = format!(
+            "{HEAD}  - {{id: R, kind: reference, value: -1}}\n  - {{id: M, kind: multiplier, inputs: [{{from: X}}, {{from: X}}]}}\n  - {{id: N, kind: inverter, inputs: [{{from: M}}]}}\n  - {{id: X, kind: summer, inputs: [{{from: N}}, {{from: R}}]}}\n"
+        );
+        let prog = program(&y);
+        let mut ws = prog.new_workspace();
+        let e = prog.eval(&mut ws, &[]).unwrap_err();
+        assert!(matches!(e, EvalError::LoopDidNotConverge { .. }), "{e}");
+        assert!(e.to_string().contains("→"), "{e}");
+    }
+
+    #[test]
+    fn singular_linear_loop_is_a_compile_error() {
+        let y = format!(
+            "{HEAD}  - {{id: R, kind: reference, value: 1}}\n  - {{id: X, kind: summer, inputs: [{{from: R}}, {{from: N}}]}}\n  - {{id: N, kind: inverter, inputs: [{{from: X}}]}}\n"
+        );
+        let p = anacomp_patch::load_str("t.yaml", &y).unwrap();
+        let (n, _) = validate(&p, ValidateOptions::default()).unwrap();
+        assert!(matches!(Program::compile(&n), Err(CompileError::SingularLoop { .. })));
+    }
+
+    #[test]
+    fn ic_from_settles() {
+        let y = format!(
+            "{HEAD}  - {{id: R, kind: reference, value: 1}}\n  - {{id: P, kind: pot, setting: 0.25, input: R}}\n  - {{id: I, kind: integrator, ic_from: P, inputs: [{{from: R}}]}}\n  - {{id: J, kind: integrator, ic_from: I, inputs: [{{from: I}}]}}\n"
+        );
+        let prog = program(&y);
+        let mut ws = prog.new_workspace();
+        let mut st = vec![0.0; prog.n_states()];
+        prog.initial_state(&mut ws, &mut st).unwrap();
+        assert_eq!(st, vec![-0.25, 0.25]);
+    }
+}
