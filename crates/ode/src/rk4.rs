@@ -1,0 +1,179 @@
+//! Fixed-step classical Runge–Kutta 4.
+//!
+//! Part of `anacomp-ode`, the numerical integrator under the engine's run loop (below
+//! `anacomp-run`). The engine uses it when a run asks for a fixed time step, and the tests use
+//! it with a tiny step as a reference for the adaptive solver.
+
+use crate::System;
+
+/// Classical 4-stage, 4th-order Runge–Kutta with a caller-chosen step.
+///
+/// All stage buffers are allocated in [`Rk4::new`]; [`Rk4::step`] never allocates.
+#[derive(Debug, Clone)]
+pub struct Rk4 {
+    k1: Vec<f64>,
+    k2: Vec<f64>,
+    k3: Vec<f64>,
+    k4: Vec<f64>,
+    tmp: Vec<f64>,
+}
+
+impl Rk4 {
+    /// A solver for systems with `dim` state variables.
+    pub fn new(dim: usize) -> Self {
+        Self {
+            k1: vec![0.0; dim],
+            k2: vec![0.0; dim],
+            k3: vec![0.0; dim],
+            k4: vec![0.0; dim],
+            tmp: vec![0.0; dim],
+        }
+    }
+
+    /// Number of state variables this solver was built for.
+    pub fn dim(&self) -> usize {
+        self.k1.len()
+    }
+
+    /// Advance `y` from `t` to `t + h` in place.
+    ///
+    /// Returns the error of the first failing `rhs` call; `y` is only written after all four
+    /// stages succeeded, so on error it still holds the state at `t` and the caller can retry
+    /// or report it.
+    ///
+    /// # Panics
+    /// If `y.len()` or `sys.dim()` differs from [`Rk4::dim`].
+    pub fn step<S: System>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        y: &mut [f64],
+        h: f64,
+    ) -> Result<(), S::Error> {
+        let n = self.dim();
+        assert_eq!(
+            y.len(),
+            n,
+            "Rk4::step: state length does not match solver dim"
+        );
+        assert_eq!(
+            sys.dim(),
+            n,
+            "Rk4::step: system dim does not match solver dim"
+        );
+        let half = 0.5 * h;
+
+        sys.rhs(t, y, &mut self.k1)?;
+        for ((x, &yi), &k) in self.tmp.iter_mut().zip(y.iter()).zip(&self.k1) {
+            *x = yi + half * k;
+        }
+        sys.rhs(t + half, &self.tmp, &mut self.k2)?;
+        for ((x, &yi), &k) in self.tmp.iter_mut().zip(y.iter()).zip(&self.k2) {
+            *x = yi + half * k;
+        }
+        sys.rhs(t + half, &self.tmp, &mut self.k3)?;
+        for ((x, &yi), &k) in self.tmp.iter_mut().zip(y.iter()).zip(&self.k3) {
+            *x = yi + h * k;
+        }
+        sys.rhs(t + h, &self.tmp, &mut self.k4)?;
+
+        let sixth = h / 6.0;
+        for (i, yi) in y.iter_mut().enumerate() {
+            *yi += sixth * (self.k1[i] + 2.0 * (self.k2[i] + self.k3[i]) + self.k4[i]);
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::FnSystem;
+    use std::f64::consts::PI;
+
+    fn oscillator() -> FnSystem<impl FnMut(f64, &[f64], &mut [f64])> {
+        FnSystem::new(2, |_t, y: &[f64], dy: &mut [f64]| {
+            dy[0] = y[1];
+            dy[1] = -y[0];
+        })
+    }
+
+    /// Error (Euclidean, amplitude 1) after integrating x'' = -x from (1, 0) for ten periods
+    /// with RK4 step `dt`, ending on the last whole step.
+    fn oscillator_error(dt: f64) -> f64 {
+        let mut sys = oscillator();
+        let mut rk = Rk4::new(2);
+        let n = (20.0 * PI / dt).round() as usize;
+        let mut y = [1.0, 0.0];
+        for i in 0..n {
+            rk.step(&mut sys, i as f64 * dt, &mut y, dt).unwrap();
+        }
+        let t = n as f64 * dt;
+        ((y[0] - t.cos()).powi(2) + (y[1] + t.sin()).powi(2)).sqrt()
+    }
+
+    #[test]
+    fn exponential_decay_matches_exp() {
+        let mut sys = FnSystem::new(1, |_t, y: &[f64], dy: &mut [f64]| dy[0] = -y[0]);
+        let mut rk = Rk4::new(1);
+        let dt = 0.01;
+        let mut y = [1.0];
+        for i in 0..500 {
+            rk.step(&mut sys, i as f64 * dt, &mut y, dt).unwrap();
+            let t = (i + 1) as f64 * dt;
+            // Global RK4 error here is ~ t·e^-t·dt^4/120 < 1e-10; 1e-9 leaves margin.
+            assert!(
+                (y[0] - (-t).exp()).abs() < 1e-9,
+                "t={t}: rk4 {} vs exp {} (tol 1e-9)",
+                y[0],
+                (-t).exp()
+            );
+        }
+    }
+
+    #[test]
+    fn oscillator_shows_fourth_order_convergence() {
+        let e1 = oscillator_error(0.01);
+        let e2 = oscillator_error(0.005);
+        let ratio = e1 / e2;
+        // A 4th-order method divides the error by 2^4 = 16 when dt halves.
+        assert!(
+            (14.0..=18.0).contains(&ratio),
+            "error ratio {ratio} (e(0.01)={e1:e}, e(0.005)={e2:e}) should be in [14, 18]"
+        );
+    }
+
+    #[test]
+    fn rhs_error_is_propagated_and_state_untouched() {
+        #[derive(Debug, PartialEq)]
+        struct Overload(f64);
+        struct Failing;
+        impl System for Failing {
+            type Error = Overload;
+            fn dim(&self) -> usize {
+                1
+            }
+            fn rhs(&mut self, t: f64, _y: &[f64], dy: &mut [f64]) -> Result<(), Overload> {
+                if t > 0.5 {
+                    return Err(Overload(t));
+                }
+                dy[0] = 1.0;
+                Ok(())
+            }
+        }
+        let mut rk = Rk4::new(1);
+        let mut y = [3.0];
+        // Stages at t = 0.4, 0.5, 0.5 succeed; the last one, at t + h = 0.6, fails.
+        let err = rk.step(&mut Failing, 0.4, &mut y, 0.2).unwrap_err();
+        assert_eq!(
+            err,
+            Overload(0.4 + 0.2),
+            "the failing stage is the one at t + h"
+        );
+        assert_eq!(
+            y,
+            [3.0],
+            "state must be unchanged after a failed step (exact)"
+        );
+    }
+}
