@@ -61,9 +61,34 @@ impl Rk4 {
             n,
             "Rk4::step: system dim does not match solver dim"
         );
-        let half = 0.5 * h;
-
         sys.rhs(t, y, &mut self.k1)?;
+        self.stages_after_k1(sys, t, y, h)
+    }
+
+    /// Like [`Rk4::step`], with the first stage `k1 = f(t, y)` supplied by the
+    /// caller. A run loop that evaluates the right-hand side at every step end
+    /// anyway (to check outputs) saves one of the four evaluations this way.
+    ///
+    /// # Panics
+    /// If `y.len()`, `k1.len()` or `sys.dim()` differs from [`Rk4::dim`].
+    pub fn step_with_k1<S: System>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        y: &mut [f64],
+        h: f64,
+        k1: &[f64],
+    ) -> Result<(), S::Error> {
+        let n = self.dim();
+        assert_eq!(y.len(), n, "Rk4::step_with_k1: state length does not match solver dim");
+        assert_eq!(k1.len(), n, "Rk4::step_with_k1: k1 length does not match solver dim");
+        assert_eq!(sys.dim(), n, "Rk4::step_with_k1: system dim does not match solver dim");
+        self.k1.copy_from_slice(k1);
+        self.stages_after_k1(sys, t, y, h)
+    }
+
+    fn stages_after_k1<S: System>(&mut self, sys: &mut S, t: f64, y: &mut [f64], h: f64) -> Result<(), S::Error> {
+        let half = 0.5 * h;
         for ((x, &yi), &k) in self.tmp.iter_mut().zip(y.iter()).zip(&self.k1) {
             *x = yi + half * k;
         }
@@ -110,6 +135,18 @@ mod tests {
         }
         let t = n as f64 * dt;
         ((y[0] - t.cos()).powi(2) + (y[1] + t.sin()).powi(2)).sqrt()
+    }
+
+    #[test]
+    fn step_with_k1_equals_step() {
+        let mut a = oscillator();
+        let mut rk = Rk4::new(2);
+        let mut y1 = [0.3, -0.7];
+        let mut y2 = y1;
+        rk.step(&mut a, 0.0, &mut y1, 0.1).unwrap();
+        let k1 = [y2[1], -y2[0]];
+        rk.step_with_k1(&mut a, 0.0, &mut y2, 0.1, &k1).unwrap();
+        assert_eq!(y1, y2, "supplying k1 = f(t, y) must not change the step (bitwise)");
     }
 
     #[test]

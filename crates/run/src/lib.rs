@@ -1,0 +1,14 @@
+//! Running a compiled program: the fourth stage of anacomp's pipeline.
+//!
+//! [`run`] drives an [`anacomp_program::Program`] through the patch's mode
+//! sequence (IC, OP, HOLD) with fixed-step RK4 or adaptive Dormand–Prince,
+//! samples the recorded signals on a grid independent of the step, latches
+//! overloads as the machine's overload lamps did, tracks every amplifier's
+//! peak, and stops with a [`StopReason`]. The result is a [`Run`], which the
+//! recorder and the statistics read.
+
+mod engine;
+mod result;
+
+pub use engine::{run, Integrator, Record, RunError, RunOptions};
+pub use result::{Overload, Peak, Run, RunStats, StopReason};
