@@ -64,8 +64,11 @@ pub enum RunError {
         #[source]
         source: EvalError,
     },
-    #[error("the integrator gave up at t = {time:.6} s: {message}")]
-    Solver { time: f64, message: String },
+    #[error(
+        "the integrator gave up at t = {time:.6} s ({message}); the largest output is {element} = {value:e}: \
+         check the signs around it, a positive feedback loop grows without bound"
+    )]
+    Solver { time: f64, message: String, element: String, value: f64 },
     #[error("invalid run option: {0}")]
     Options(String),
 }
@@ -277,7 +280,9 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
                 if let Some(d) = dopri.as_mut() {
                     d.reset();
                 }
+                let mut last_tick = tick_of(t);
                 set_noise(&mut ws, t);
+                set_noise(&mut ws_s, t);
                 prog.rhs(&mut ws, Mode::Op, &y, &mut f0).map_err(|e| eval_err(t, e))?;
                 while t < t_end - 1e-12 * t_end.abs().max(1.0) {
                     // Steps end at the segment end and at noise clock ticks, so each
@@ -287,8 +292,20 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
                         let next_tick = (tick_of(t) + 1) as f64 * clock;
                         limit = limit.min(next_tick);
                     }
-                    set_noise(&mut ws, t);
-                    set_noise(&mut ws_s, t);
+                    if noisy {
+                        let tick = tick_of(t);
+                        if tick != last_tick {
+                            // A new held noise value is a discontinuity of f: the
+                            // adaptive solver must not reuse its last derivative.
+                            last_tick = tick;
+                            set_noise(&mut ws, t);
+                            set_noise(&mut ws_s, t);
+                            prog.rhs(&mut ws, Mode::Op, &y, &mut f0).map_err(|e| eval_err(t, e))?;
+                            if let Some(d) = dopri.as_mut() {
+                                d.reset();
+                            }
+                        }
+                    }
                     y0.copy_from_slice(&y);
                     let t0 = t;
                     match (&mut dopri, integrator) {
@@ -309,7 +326,9 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
                                     return Err(non_finite(prog, &mut ws, &y, tn / ts));
                                 }
                                 Err(e) => {
-                                    return Err(RunError::Solver { time: t / ts, message: e.to_string() })
+                                    let _ = prog.eval(&mut ws, &y);
+                                    let (element, value) = largest_output(prog, &ws);
+                                    return Err(RunError::Solver { time: t / ts, message: e.to_string(), element, value });
                                 }
                             }
                             stats.rhs_evals += d.stats().rhs_evals - before.rhs_evals;
@@ -332,7 +351,7 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
                         if (tsm - t).abs() <= 1e-9 * sample {
                             ys.copy_from_slice(&y);
                         } else if let Some(d) = dopri.as_ref() {
-                            d.interpolate(tsm, &mut ys).map_err(|e| RunError::Solver { time: tsm / ts, message: e.to_string() })?;
+                            d.interpolate(tsm, &mut ys).map_err(|e| RunError::Options(format!("dense output failed at t = {}: {e}", tsm / ts)))?;
                         } else {
                             hermite(t0, t, &y0, &y, &f0, &f1, tsm.max(t0), &mut ys);
                         }
@@ -355,9 +374,17 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
             }
         }
     }
+    // The run's last instant is always a sample, on the grid or not, so a
+    // trace ends where the run ended (the halt time on an overload halt).
+    let t_stop = halted.as_ref().map(|h| h.0).unwrap_or(t_total);
     if halted.is_none() {
-        // The final sample when the run ends exactly on the grid.
         sample_constant!(t_total, true);
+    }
+    if time.last().is_none_or(|&l| l * ts < t_stop - 1e-9 * sample) {
+        time.push(t_stop / ts);
+        for (k, &s) in slots.iter().enumerate() {
+            traces[k].push(ws.values[s as usize]);
+        }
     }
     if let Some(d) = dopri.as_ref() {
         let s = d.stats();
@@ -417,18 +444,23 @@ fn non_finite(prog: &Program, ws: &mut Workspace, y: &[f64], time: f64) -> RunEr
         None => {
             // The state is still finite but the solver could not continue: name the
             // amplifier running away fastest.
-            let (slot, v) = prog
-                .amplifier_slots()
-                .iter()
-                .map(|&s| (s, ws.values[s as usize]))
-                .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
-                .unwrap_or((0, f64::NAN));
+            let (element, v) = largest_output(prog, ws);
             RunError::NonFinite {
-                element: prog.name(slot).to_string(),
+                element,
                 value: v,
                 time,
                 hint: " (the largest output; its next step overflowed). Check the signs around it".to_string(),
             }
         }
     }
+}
+
+/// The amplifier with the largest |output|: the one running away.
+fn largest_output(prog: &Program, ws: &Workspace) -> (String, f64) {
+    prog.amplifier_slots()
+        .iter()
+        .map(|&s| (s, ws.values[s as usize]))
+        .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
+        .map(|(s, v)| (prog.name(s).to_string(), v))
+        .unwrap_or_else(|| ("(no amplifier)".to_string(), f64::NAN))
 }

@@ -12,3 +12,6 @@ mod result;
 
 pub use engine::{run, Integrator, Record, RunError, RunOptions};
 pub use result::{Overload, Peak, Run, RunStats, StopReason};
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,278 @@
+//! Analytic checks of the engine: models whose exact solution is known,
+//! each with its tolerance, and properties over random patches.
+
+use anacomp_netlist::{validate, Netlist, ValidateOptions};
+use anacomp_program::Program;
+use proptest::prelude::*;
+
+use crate::{run, Integrator, Record, Run, RunOptions, StopReason};
+
+const HEAD: &str = "title: test\nmachine: { preset: er1193 }\n";
+
+fn build(body: &str) -> (Netlist, Program) {
+    let text = format!("{HEAD}{body}");
+    let p = anacomp_patch::load_str("t.yaml", &text).unwrap_or_else(|e| panic!("{e}"));
+    let (n, _) = validate(&p, ValidateOptions::default()).unwrap_or_else(|e| panic!("{e}"));
+    let prog = Program::compile(&n).unwrap();
+    (n, prog)
+}
+
+fn go(body: &str, opts: RunOptions) -> Run {
+    let (n, p) = build(body);
+    run(&n, &p, &opts).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn all(integrator: Integrator, until: f64) -> RunOptions {
+    RunOptions { integrator: Some(integrator), until: Some(until), record: Record::All, ..RunOptions::default() }
+}
+
+fn last(r: &Run, name: &str) -> f64 {
+    *r.trace(name).unwrap().last().unwrap()
+}
+
+#[test]
+fn exponential_decay() {
+    // x' = −0.5 x, x(0) = 0.8.
+    let body = "elements:\n  - {id: X, kind: integrator, ic: 0.8, inputs: [{from: P}]}\n  - {id: P, kind: pot, setting: 0.5, input: X}\n";
+    for integ in [Integrator::Rk4 { dt: 1e-3 }, Integrator::Dopri5 { rtol: 1e-10, atol: 1e-12 }] {
+        let r = go(body, all(integ, 4.0));
+        let x = r.trace("X").unwrap();
+        for (i, &t) in r.time.iter().enumerate() {
+            let want = 0.8 * (-0.5 * t).exp();
+            // RK4 at dt 1e-3 has global error ~1e-14 here; Hermite sampling between steps adds < 1e-12.
+            assert!((x[i] - want).abs() < 1e-9, "{integ:?} t={t}: {} vs {want} (tol 1e-9)", x[i]);
+        }
+    }
+}
+
+const OSC: &str = "elements:\n  - {id: A, kind: integrator, ic: 0.5, inputs: [{from: B}]}\n  - {id: B, kind: integrator, ic: 0.0, inputs: [{from: C}]}\n  - {id: C, kind: inverter, inputs: [{from: A}]}\n";
+
+#[test]
+fn harmonic_oscillator_dopri5_ten_periods() {
+    // A'' = −A: A = 0.5 cos t, B = 0.5 sin t, over 10 periods.
+    let t_end = 20.0 * std::f64::consts::PI;
+    let r = go(OSC, RunOptions { sample: Some(0.05), ..all(Integrator::Dopri5 { rtol: 1e-10, atol: 1e-12 }, t_end) });
+    let (a, b) = (r.trace("A").unwrap(), r.trace("B").unwrap());
+    let mut worst = 0.0f64;
+    for (i, &t) in r.time.iter().enumerate() {
+        worst = worst.max((a[i] - 0.5 * t.cos()).abs()).max((b[i] - 0.5 * t.sin()).abs());
+    }
+    // Dense-output samples included; the issue asks for error below 1e-7 of the amplitude.
+    assert!(worst < 1e-7 * 0.5, "max error {worst:e} over 10 periods (tol 5e-8)");
+}
+
+#[test]
+fn harmonic_oscillator_rk4_is_fourth_order() {
+    let t_end = 20.0 * std::f64::consts::PI;
+    let err = |dt: f64| {
+        let r = go(OSC, all(Integrator::Rk4 { dt }, t_end));
+        let t = *r.time.last().unwrap();
+        assert!((t - t_end).abs() < 1e-9);
+        (last(&r, "A") - 0.5 * t.cos()).abs().max((last(&r, "B") - 0.5 * t.sin()).abs())
+    };
+    let (e1, e2) = (err(0.02), err(0.01));
+    let ratio = e1 / e2;
+    // 4th order: halving dt divides the error by 16.
+    assert!((14.0..18.0).contains(&ratio), "error ratio {ratio} (e1 {e1:e}, e2 {e2:e}), expected 16 ± 2");
+}
+
+#[test]
+fn integrator_chain_gives_powers_of_t() {
+    // I1 = t, I2 = −t²/2, I3 = t³/6, I4 = −t⁴/24 (each integrator inverts).
+    let body = "elements:\n  - {id: R, kind: reference, value: -1}\n  - {id: I1, kind: integrator, inputs: [{from: R}]}\n  - {id: I2, kind: integrator, inputs: [{from: I1}]}\n  - {id: I3, kind: integrator, inputs: [{from: I2}]}\n  - {id: I4, kind: integrator, inputs: [{from: I3}]}\n";
+    let r = go(body, all(Integrator::Rk4 { dt: 0.01 }, 1.0));
+    for (i, &t) in r.time.iter().enumerate() {
+        let want = [t, -t * t / 2.0, t.powi(3) / 6.0, -t.powi(4) / 24.0];
+        for (k, w) in want.iter().enumerate() {
+            let got = r.trace(&format!("I{}", k + 1)).unwrap()[i];
+            // RK4 is exact for polynomials of degree ≤ 4: only rounding remains.
+            assert!((got - w).abs() < 1e-13, "I{} at t={t}: {got} vs {w} (tol 1e-13)", k + 1);
+        }
+    }
+}
+
+#[test]
+fn multiplier_and_function_generator() {
+    // T = t; M = T·T = t²; F = table(T) with breakpoints.
+    let body = "elements:\n  - {id: T, kind: timebase, rate: 1}\n  - {id: M, kind: multiplier, inputs: [{from: T}, {from: T}]}\n  - {id: F, kind: function, input: T, table: [[0, 0], [0.25, 0.5], [0.5, -0.5], [1, 0]]}\n";
+    let r = go(body, RunOptions { sample: Some(0.01), ..all(Integrator::Rk4 { dt: 1e-3 }, 0.9) });
+    let (m, f) = (r.trace("M").unwrap(), r.trace("F").unwrap());
+    for (i, &t) in r.time.iter().enumerate() {
+        assert!((m[i] - t * t).abs() < 1e-12, "M at {t}: {} (tol 1e-12)", m[i]);
+        let want = if t <= 0.25 { 2.0 * t } else if t <= 0.5 { 0.5 - 4.0 * (t - 0.25) } else { -0.5 + (t - 0.5) };
+        assert!((f[i] - want).abs() < 1e-12, "F at {t}: {} vs {want} (tol 1e-12)", f[i]);
+    }
+}
+
+#[test]
+fn hold_freezes_and_ic_resets() {
+    // A ramp through OP 1 s, HOLD 1 s, OP 0.5 s, IC 0.5 s.
+    let body = "elements:\n  - {id: R, kind: reference, value: -1}\n  - {id: P, kind: pot, setting: 0.5, input: R}\n  - {id: I, kind: integrator, ic: 0.1, inputs: [{from: P}]}\nrun:\n  modes: [{mode: op, duration: 1}, {mode: hold, duration: 1}, {mode: op, duration: 0.5}, {mode: ic, duration: 0.5}]\n";
+    let r = go(body, RunOptions { record: Record::All, ..RunOptions::default() });
+    let x = r.trace("I").unwrap();
+    for (i, &t) in r.time.iter().enumerate() {
+        let want = if t <= 1.0 + 1e-9 {
+            0.1 + 0.5 * t
+        } else if t <= 2.0 + 1e-9 {
+            0.6
+        } else if t < 2.5 - 1e-9 {
+            0.6 + 0.5 * (t - 2.0)
+        } else if (t - 2.5).abs() < 1e-9 {
+            // A sample at the OP → IC switch instant shows the state just before the switch.
+            0.85
+        } else {
+            0.1
+        };
+        assert!((x[i] - want).abs() < 1e-12, "t={t}: {} vs {want}", x[i]);
+    }
+    assert_eq!(r.stop, StopReason::Completed { time: 3.0 });
+}
+
+#[test]
+fn overload_latched_at_analytic_crossing() {
+    // x' = x, x(0) = 0.1: x passes 1 MU at t = ln 10.
+    let body = "elements:\n  - {id: X, kind: integrator, ic: 0.1, inputs: [{from: N}]}\n  - {id: N, kind: inverter, inputs: [{from: X}]}\n";
+    let dt = 1e-3;
+    let r = go(body, all(Integrator::Rk4 { dt }, 3.0));
+    let o = r.overloads.iter().find(|o| o.element == "X").expect("X overloads");
+    let want = 10f64.ln();
+    assert!((o.first_time - want).abs() < dt, "latched at {} vs ln 10 = {want} (tol one step {dt})", o.first_time);
+    assert!((o.peak - 0.1 * 3f64.exp()).abs() < 1e-6, "peak {}", o.peak);
+    let halted = go(body, RunOptions { halt_on_overload: true, ..all(Integrator::Rk4 { dt }, 3.0) });
+    match &halted.stop {
+        StopReason::HaltedOnOverload { time, element } => {
+            assert_eq!(element, "X");
+            assert!((time - want).abs() < dt);
+        }
+        s => panic!("expected a halt, got {s:?}"),
+    }
+    assert!(*halted.time.last().unwrap() <= want + dt);
+}
+
+#[test]
+fn linear_algebraic_loop_in_a_run() {
+    // Integrator I = t; loop X = −(I + 4·0.5·X) ⇒ X = −I/3.
+    let body = "elements:\n  - {id: R, kind: reference, value: -1}\n  - {id: I, kind: integrator, inputs: [{from: R}]}\n  - {id: X, kind: summer, inputs: [{from: I}, {from: P, gain: 4}]}\n  - {id: P, kind: pot, setting: 0.5, input: X}\n";
+    let r = go(body, all(Integrator::Rk4 { dt: 1e-2 }, 1.0));
+    for (i, &t) in r.time.iter().enumerate() {
+        assert!((r.trace("X").unwrap()[i] + t / 3.0).abs() < 1e-14, "t={t}");
+    }
+}
+
+#[test]
+fn runaway_is_a_non_finite_error_naming_the_element() {
+    // x' = 10·x·x blows up in finite time; the run must stop with an error, not NaN traces.
+    let body = "elements:\n  - {id: X, kind: integrator, ic: 0.5, inputs: [{from: N, gain: 10}]}\n  - {id: M, kind: multiplier, inputs: [{from: X}, {from: X}]}\n  - {id: N, kind: inverter, inputs: [{from: M}]}\n";
+    let (n, p) = build(body);
+    for integ in [Integrator::Rk4 { dt: 1e-2 }, Integrator::Dopri5 { rtol: 1e-6, atol: 1e-9 }] {
+        let e = run(&n, &p, &RunOptions { integrator: Some(integ), until: Some(5.0), ..RunOptions::default() }).unwrap_err();
+        let s = e.to_string();
+        assert!(matches!(e, crate::RunError::NonFinite { .. } | crate::RunError::Solver { .. }), "{s}");
+        assert!(s.contains('X') || s.contains('M') || s.contains('N'), "{s}");
+        assert!(s.contains("t = 0.2"), "x = 0.5/(1 − 5t) blows up at t = 0.2: {s}");
+    }
+}
+
+#[test]
+fn noise_is_reproducible_and_has_the_right_intensity() {
+    // X = −∫ n dt is a Wiener process of variance q·t. One long run: the increments over
+    // 0.1 s are independent with variance q·0.1; 1000 of them give a 5σ bound of ±22 %.
+    let body = "elements:\n  - {id: W, kind: noise, intensity: 0.004, seed: 9}\n  - {id: X, kind: integrator, inputs: [{from: W}]}\nrun: {noise_clock: 0.01, dt: 0.01}\n";
+    let opts = RunOptions { sample: Some(0.1), ..all(Integrator::Rk4 { dt: 0.01 }, 100.0) };
+    let a = go(body, opts.clone());
+    let b = go(body, opts);
+    assert_eq!(a.trace("X"), b.trace("X"), "same seed, same run");
+    let x = a.trace("X").unwrap();
+    let incs: Vec<f64> = x.windows(2).map(|w| w[1] - w[0]).collect();
+    let var = incs.iter().map(|d| d * d).sum::<f64>() / incs.len() as f64;
+    let want = 0.004 * 0.1;
+    assert!((var / want - 1.0).abs() < 0.22, "increment variance {var:e} vs q·Δt = {want:e} (5σ ≈ 22 %)");
+    // And the same noise under dopri5: the value is held per clock tick, so the integral agrees.
+    let c = go(body, RunOptions { sample: Some(0.1), ..all(Integrator::Dopri5 { rtol: 1e-10, atol: 1e-12 }, 100.0) });
+    let xc = c.trace("X").unwrap();
+    for i in 0..x.len() {
+        assert!((x[i] - xc[i]).abs() < 1e-9, "rk4 and dopri5 integrate the same held noise");
+    }
+}
+
+/// A random patch of summers, pots and integrators with no algebraic loop:
+/// computed elements read integrators and earlier computed elements only.
+fn random_patch() -> impl Strategy<Value = Vec<String>> {
+    (2usize..5, 2usize..10, any::<u64>()).prop_map(|(n_int, n_alg, seed)| {
+        let mut rng = seed | 1;
+        let mut next = move |m: usize| {
+            rng ^= rng << 13;
+            rng ^= rng >> 7;
+            rng ^= rng << 17;
+            (rng % m as u64) as usize
+        };
+        let gains = [1, 4, 10];
+        let mut lines = vec!["  - {id: R, kind: reference, value: 1}".to_string()];
+        let mut computed: Vec<String> = vec!["R".into()];
+        for k in 0..n_alg {
+            let id = format!("E{k}");
+            let pool: Vec<String> = computed.iter().cloned().chain((0..n_int).map(|i| format!("I{i}"))).collect();
+            if next(2) == 0 {
+                let src = &pool[next(pool.len())];
+                lines.push(format!("  - {{id: {id}, kind: pot, setting: 0.{}, input: {src}}}", next(9) + 1));
+            } else {
+                let n_in = 1 + next(3);
+                let ins: Vec<String> = (0..n_in)
+                    .map(|_| format!("{{from: {}, gain: {}}}", pool[next(pool.len())], gains[next(3)]))
+                    .collect();
+                lines.push(format!("  - {{id: {id}, kind: summer, inputs: [{}]}}", ins.join(", ")));
+            }
+            computed.push(id);
+        }
+        for i in 0..n_int {
+            let src = &computed[1 + next(computed.len() - 1)];
+            lines.push(format!("  - {{id: I{i}, kind: integrator, ic: 0.0{}, inputs: [{{from: {src}}}]}}", next(9)));
+        }
+        lines
+    })
+}
+
+fn compile_lines(lines: &[String]) -> (Netlist, Program) {
+    build(&format!("elements:\n{}\n", lines.join("\n")))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    #[test]
+    fn tape_order_respects_dependencies(lines in random_patch()) {
+        let (net, prog) = compile_lines(&lines);
+        let order = prog.evaluation_order();
+        let mut done = vec![false; net.elements.len()];
+        for s in prog.state_slots() { done[s as usize] = true; }
+        for e in net.ids() {
+            if matches!(net.element(e).kind, anacomp_netlist::ElementKind::Reference { .. }) { done[e.index()] = true; }
+        }
+        for s in order {
+            for src in net.element(anacomp_netlist::ElementId(s)).kind.sources() {
+                prop_assert!(done[src.index()], "{} read before {} was computed", net.name(anacomp_netlist::ElementId(s)), net.name(src));
+            }
+            done[s as usize] = true;
+        }
+    }
+
+    #[test]
+    fn listing_order_does_not_change_the_run(lines in random_patch(), shuffle in any::<u64>()) {
+        let mut shuffled = lines.clone();
+        let mut r = shuffle | 1;
+        for i in (1..shuffled.len()).rev() {
+            r ^= r << 13; r ^= r >> 7; r ^= r << 17;
+            shuffled.swap(i, (r % (i as u64 + 1)) as usize);
+        }
+        let opts = all(Integrator::Rk4 { dt: 0.01 }, 0.5);
+        let (n1, p1) = compile_lines(&lines);
+        let (n2, p2) = compile_lines(&shuffled);
+        let a = run(&n1, &p1, &opts).unwrap();
+        let b = run(&n2, &p2, &opts).unwrap();
+        for (slot, name) in &a.signals {
+            let ta = &a.traces[*slot as usize];
+            let tb = b.trace(name).unwrap();
+            prop_assert_eq!(ta.as_slice(), tb, "{} differs", name);
+        }
+    }
+}
