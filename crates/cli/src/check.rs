@@ -1,0 +1,40 @@
+//! `anacomp check`: validation only.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::Args;
+
+use crate::common;
+
+/// Validate a patch file without running it.
+#[derive(Args)]
+#[command(after_help = "Example:\n  anacomp check patchboards/er1193-fig16.yaml\n\nExit status 0 when the patch is clean (warnings are printed but allowed), 2 with diagnostics otherwise.")]
+pub struct CheckArgs {
+    /// The patch file (YAML).
+    pub patch: PathBuf,
+    /// Treat algebraic loops as errors.
+    #[arg(long)]
+    pub strict: bool,
+}
+
+pub fn main(a: CheckArgs) -> anyhow::Result<ExitCode> {
+    let l = common::load(&a.patch, a.strict)?;
+    common::print_warnings(&l);
+    common::compile(&l)?;
+    let n = &l.net;
+    let count = |k: &str| n.elements.iter().filter(|e| e.kind.name() == k).count();
+    println!(
+        "{}: ok — {} elements ({} integrators, {} summers, {} inverters, {} pots, {} multipliers), {} channels, {} warning(s)",
+        a.patch.display(),
+        n.elements.len(),
+        count("integrator"),
+        count("summer"),
+        count("inverter"),
+        count("pot"),
+        count("multiplier"),
+        n.channels.len(),
+        l.warnings.len()
+    );
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,69 @@
+//! Shared CLI plumbing: loading a patch through every stage with its
+//! diagnostics, and mapping errors to exit codes.
+
+use std::path::Path;
+
+use anacomp_netlist::{validate, Netlist, ValidateOptions};
+use anacomp_patch::{Diagnostic, SourceFile};
+use anacomp_program::Program;
+
+/// The patch or the command line is wrong (exit status 2).
+#[derive(Debug)]
+pub struct InputError(pub String);
+
+impl std::fmt::Display for InputError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for InputError {}
+
+pub fn render_error(e: &anyhow::Error) -> String {
+    if let Some(i) = e.downcast_ref::<InputError>() {
+        return i.0.trim_end().to_string();
+    }
+    let mut s = format!("error: {e}");
+    for cause in e.chain().skip(1) {
+        s.push_str(&format!("\n  caused by: {cause}"));
+    }
+    s
+}
+
+pub fn exit_code(e: &anyhow::Error) -> u8 {
+    if e.downcast_ref::<InputError>().is_some() {
+        2
+    } else {
+        1
+    }
+}
+
+pub struct Loaded {
+    pub net: Netlist,
+    pub warnings: Vec<Diagnostic>,
+    pub file: SourceFile,
+}
+
+/// Loads and validates a patch; diagnostics go into the error, rendered with source lines.
+pub fn load(path: &Path, strict: bool) -> anyhow::Result<Loaded> {
+    let patch = anacomp_patch::load_file(path).map_err(|e| InputError(e.to_string()))?;
+    match validate(&patch, ValidateOptions { strict }) {
+        Ok((net, warnings)) => Ok(Loaded { net, warnings, file: patch.source }),
+        Err(e) => Err(InputError(e.to_string()).into()),
+    }
+}
+
+pub fn compile(l: &Loaded) -> anyhow::Result<Program> {
+    Program::compile(&l.net).map_err(|e| {
+        let loc = l.net.loops.first().map(|lp| l.net.element(lp.cycle[0]).loc).unwrap_or_default();
+        let d = Diagnostic::error("singular-loop", e.to_string(), loc)
+            .hint("change a pot or gain in the loop, or break it with an integrator");
+        InputError(l.file.render(&d)).into()
+    })
+}
+
+pub fn print_warnings(l: &Loaded) {
+    for w in &l.warnings {
+        eprint!("{}", l.file.render(w));
+    }
+}

@@ -1,0 +1,47 @@
+//! The `anacomp` command: the last stage of the pipeline, where patch files
+//! come in and traces, charts and summaries go out.
+//!
+//! Exit status: 0 success; 1 the run failed (non-finite values, a loop that
+//! would not converge, an output that could not be written); 2 the patch or
+//! the command line is wrong; 3 the run was halted on an overload.
+
+mod check;
+mod common;
+mod run;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(
+    name = "anacomp",
+    version,
+    about = "A virtual analog computer: load a patchboard, run it, record its traces",
+    after_help = "Examples:\n  anacomp run patchboards/er1193-fig16.yaml --out out\n  anacomp check patchboards/er1193-fig16.yaml\n\nSee `anacomp <command> --help` for each command."
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    Run(run::RunArgs),
+    Check(check::CheckArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Run(a) => run::main(a),
+        Command::Check(a) => check::main(a),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("{}", common::render_error(&e));
+            ExitCode::from(common::exit_code(&e))
+        }
+    }
+}
