@@ -129,7 +129,19 @@ pub fn load_str(name: &str, text: &str) -> Result<Patch, LoadError> {
             source: file.clone(),
             file: patch,
         }),
-        Err(e) => Err(fail(classify(&e))),
+        Err(e) => {
+            let mut d = classify(&e);
+            // A file with none of a patch's top-level keys is the wrong file,
+            // whatever the parser tripped over first.
+            let looks_like_patch = text
+                .lines()
+                .any(|l| l.starts_with("title:") || l.starts_with("machine:") || l.starts_with("elements:"));
+            if !looks_like_patch && d.code != "yaml-budget" {
+                d = Diagnostic::error("not-a-patch", format!("this is not an anacomp patch file ({})", d.message), d.loc)
+                    .hint("a patch file is a YAML mapping with `title`, `machine` and `elements`; see docs/patch-format.md");
+            }
+            Err(fail(d))
+        }
     }
 }
 
@@ -144,7 +156,7 @@ fn classify(e: &serde_saphyr::Error) -> Diagnostic {
         .unwrap_or(Loc { line: 1, col: 1 });
     let full = e.without_snippet().to_string();
     // The parser appends its own " at line L, column C"; we print the location ourselves.
-    let msg = match full.rfind(" at line ") {
+    let msg = match full.find(" at line ") {
         Some(i) => full[..i].to_string(),
         None => full.clone(),
     };
@@ -169,7 +181,7 @@ fn classify(e: &serde_saphyr::Error) -> Diagnostic {
             .hint("check the spelling; docs/patch-format.md lists the fields of each section")
     } else if msg.starts_with("missing field") {
         Diagnostic::error("missing-field", msg, loc).hint("add the field; docs/patch-format.md shows a complete example")
-    } else if msg.starts_with("invalid type") || msg.starts_with("invalid value") || msg.contains("invalid floating") || msg.contains("invalid integer") {
+    } else if msg.starts_with("invalid type") || msg.starts_with("invalid value") || msg.starts_with("expected ") || msg.contains("invalid floating") || msg.contains("invalid integer") {
         Diagnostic::error("wrong-type", msg, loc).hint("check the value's type: numbers, names and lists as in docs/patch-format.md")
     } else {
         Diagnostic::error("yaml-syntax", format!("YAML syntax error: {msg}"), loc)

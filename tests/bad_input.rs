@@ -1,0 +1,107 @@
+//! The bad-input catalogue: every file in `tests/bad-input/` is checked with
+//! `anacomp check` and its exit status and output compared with the golden
+//! `.expected` file beside it. A first line `# args: ...` adds arguments.
+//! Regenerate the golden files with `ANACOMP_BLESS=1 cargo test --test bad_input`
+//! and review the diff.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+fn catalogue() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/bad-input")
+}
+
+fn run_check(dir: &Path, name: &str, args: &[&str]) -> (i32, String, Duration) {
+    let t0 = Instant::now();
+    let out = Command::new(env!("CARGO_BIN_EXE_anacomp"))
+        .arg("check")
+        .args(args)
+        .arg(name)
+        .current_dir(dir)
+        .output()
+        .expect("run anacomp");
+    let code = out.status.code().expect("exited normally, not by a signal (a panic aborts with 101)");
+    let text = format!(
+        "exit: {code}\n--- stderr\n{}--- stdout\n{}",
+        String::from_utf8_lossy(&out.stderr),
+        String::from_utf8_lossy(&out.stdout)
+    );
+    (code, text, t0.elapsed())
+}
+
+#[test]
+fn catalogue_matches_golden_output() {
+    let dir = catalogue();
+    let bless = std::env::var_os("ANACOMP_BLESS").is_some();
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".yaml"))
+        .collect();
+    names.sort();
+    assert!(names.len() >= 20, "the catalogue has {} cases", names.len());
+    let mut failures = Vec::new();
+    for name in &names {
+        let path = dir.join(name);
+        let first = std::fs::read(&path).unwrap();
+        let first = String::from_utf8_lossy(&first).lines().next().unwrap_or("").to_string();
+        let args: Vec<&str> = first.strip_prefix("# args:").map(|a| a.split_whitespace().collect()).unwrap_or_default();
+        let (code, got, took) = run_check(&dir, name, &args);
+        assert!(code != 101, "{name}: anacomp panicked:\n{got}");
+        assert!(took < Duration::from_secs(10), "{name}: took {took:?}");
+        let expected_path = path.with_extension("expected");
+        if bless {
+            std::fs::write(&expected_path, &got).unwrap();
+            continue;
+        }
+        let want = std::fs::read_to_string(&expected_path)
+            .unwrap_or_else(|_| panic!("{name}: no golden file {}; run with ANACOMP_BLESS=1", expected_path.display()));
+        if got != want {
+            failures.push(format!("== {name}\n--- expected\n{want}\n--- got\n{got}"));
+        }
+    }
+    assert!(failures.is_empty(), "{} case(s) differ:\n{}", failures.len(), failures.join("\n"));
+}
+
+#[test]
+fn every_error_case_names_file_line_and_column() {
+    let dir = catalogue();
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let p = entry.unwrap().path();
+        if p.extension().and_then(|e| e.to_str()) != Some("expected") {
+            continue;
+        }
+        let text = std::fs::read_to_string(&p).unwrap();
+        if !text.starts_with("exit: 2") {
+            continue;
+        }
+        let yaml = p.with_extension("yaml");
+        let name = yaml.file_name().unwrap().to_string_lossy().into_owned();
+        assert!(text.contains(&format!("--> {name}:")), "{name}: no file:line:col in\n{text}");
+        assert!(text.contains("= hint:"), "{name}: no hint in\n{text}");
+    }
+}
+
+#[test]
+fn oversized_file_is_refused_before_parsing() {
+    let dir = tempfile::tempdir().unwrap();
+    let big = dir.path().join("huge.yaml");
+    let mut s = String::from("title: huge\nmachine: { preset: er1193 }\nelements:\n");
+    while s.len() < 5 * 1024 * 1024 {
+        s.push_str("  - { id: R, kind: reference, value: 1 }   # padding padding padding\n");
+    }
+    std::fs::write(&big, s).unwrap();
+    let (code, text, took) = run_check(dir.path(), "huge.yaml", &[]);
+    assert_eq!(code, 2, "{text}");
+    assert!(text.contains("over the 4194304-byte limit"), "{text}");
+    assert!(took < Duration::from_secs(5));
+}
+
+#[test]
+fn missing_file_is_a_clear_error() {
+    let (code, text, _) = run_check(&catalogue(), "no-such-patch.yaml", &[]);
+    assert_eq!(code, 2, "{text}");
+    assert!(text.contains("cannot read patch file no-such-patch.yaml"), "{text}");
+}
