@@ -89,7 +89,12 @@ pub fn pot_value(
     Ok(sign * c * r)
 }
 
-fn to_setting(number: u32, value: f64, choice: GainChoice) -> Result<PotSetting, Unsettable> {
+fn to_setting(
+    number: u32,
+    value: f64,
+    sheet_sign: Sign,
+    choice: GainChoice,
+) -> Result<PotSetting, Unsettable> {
     match choice {
         GainChoice::Set { gain, setting, low } => Ok(PotSetting {
             number,
@@ -99,12 +104,14 @@ fn to_setting(number: u32, value: f64, choice: GainChoice) -> Result<PotSetting,
             sign: Sign::of(value),
             low,
         }),
+        // A zero coefficient has no sign of its own; the wiring keeps the
+        // sheet's, ready for when the coefficient moves off zero.
         GainChoice::Zero { gain } => Ok(PotSetting {
             number,
             value,
             setting: 0.0,
             gain,
-            sign: Sign::Plus,
+            sign: sheet_sign,
             low: false,
         }),
         GainChoice::TooLarge {
@@ -119,6 +126,10 @@ fn to_setting(number: u32, value: f64, choice: GainChoice) -> Result<PotSetting,
     }
 }
 
+fn sheet_sign(pot: &Pot) -> Sign {
+    pot.sign.unwrap_or(Sign::Plus)
+}
+
 /// Set one pot by the rule.
 pub fn forward_pot(
     pot: &Pot,
@@ -130,7 +141,7 @@ pub fn forward_pot(
 ) -> Result<Result<PotSetting, Unsettable>, ScalingError> {
     let value = pot_value(pot, expression, file, coefficients, max)?;
     let choice = rule.choose(value, expression.is_time_scale());
-    Ok(to_setting(pot.number, value, choice))
+    Ok(to_setting(pot.number, value, sheet_sign(pot), choice))
 }
 
 /// Set one pot on a given input gain: the patch has already fixed which
@@ -145,7 +156,12 @@ pub fn forward_pot_on_gain(
     gain: f64,
 ) -> Result<Result<PotSetting, Unsettable>, ScalingError> {
     let value = pot_value(pot, expression, file, coefficients, max)?;
-    Ok(to_setting(pot.number, value, rule.on_gain(value, gain)))
+    Ok(to_setting(
+        pot.number,
+        value,
+        sheet_sign(pot),
+        rule.on_gain(value, gain),
+    ))
 }
 
 /// Set every defined pot of the sheet (status `ok` or `inconsistent`; blank
@@ -263,6 +279,7 @@ pots:
         assert!((p9.value + 2.428).abs() < 1e-12);
         let p29 = f.setting(29).unwrap();
         assert_eq!((p29.setting, p29.gain), (0.0, 1.0));
+        assert_eq!(p29.sign, Sign::Minus);
     }
 
     #[test]
