@@ -80,14 +80,32 @@ impl Rk4 {
         k1: &[f64],
     ) -> Result<(), S::Error> {
         let n = self.dim();
-        assert_eq!(y.len(), n, "Rk4::step_with_k1: state length does not match solver dim");
-        assert_eq!(k1.len(), n, "Rk4::step_with_k1: k1 length does not match solver dim");
-        assert_eq!(sys.dim(), n, "Rk4::step_with_k1: system dim does not match solver dim");
+        assert_eq!(
+            y.len(),
+            n,
+            "Rk4::step_with_k1: state length does not match solver dim"
+        );
+        assert_eq!(
+            k1.len(),
+            n,
+            "Rk4::step_with_k1: k1 length does not match solver dim"
+        );
+        assert_eq!(
+            sys.dim(),
+            n,
+            "Rk4::step_with_k1: system dim does not match solver dim"
+        );
         self.k1.copy_from_slice(k1);
         self.stages_after_k1(sys, t, y, h)
     }
 
-    fn stages_after_k1<S: System>(&mut self, sys: &mut S, t: f64, y: &mut [f64], h: f64) -> Result<(), S::Error> {
+    fn stages_after_k1<S: System>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        y: &mut [f64],
+        h: f64,
+    ) -> Result<(), S::Error> {
         let half = 0.5 * h;
         for ((x, &yi), &k) in self.tmp.iter_mut().zip(y.iter()).zip(&self.k1) {
             *x = yi + half * k;
@@ -146,7 +164,10 @@ mod tests {
         rk.step(&mut a, 0.0, &mut y1, 0.1).unwrap();
         let k1 = [y2[1], -y2[0]];
         rk.step_with_k1(&mut a, 0.0, &mut y2, 0.1, &k1).unwrap();
-        assert_eq!(y1, y2, "supplying k1 = f(t, y) must not change the step (bitwise)");
+        assert_eq!(
+            y1, y2,
+            "supplying k1 = f(t, y) must not change the step (bitwise)"
+        );
     }
 
     #[test]

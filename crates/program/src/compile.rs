@@ -4,19 +4,22 @@ use anacomp_netlist::{ElementId, ElementKind, Ic, Netlist};
 use petgraph::algo::tarjan_scc;
 
 /// One instruction of the tape. `out` and sources are slots: slot i holds
-/// the output of element i.
+/// the output of element i. Summers, inverters and pots all lower to
+/// [`Op::Lin`] (a signed linear combination), so a linear patch runs one
+/// kind of instruction and the branch predictor is never surprised.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) enum Op {
-    /// out = −Σ gain·x over terms[start..end].
-    Sum { out: u32, start: u32, end: u32 },
-    /// out = −x.
-    Neg { out: u32, src: u32 },
-    /// out = k·x (a pot).
-    Scale { out: u32, src: u32, k: f64 },
+    /// out = Σ coef·x over terms[start..end] (signs already folded in).
+    Lin { out: u32, start: u32, end: u32 },
     /// out = a·b.
     Mul { out: u32, a: u32, b: u32 },
     /// out = table(x) over tables[start..end].
-    Fun { out: u32, src: u32, start: u32, end: u32 },
+    Fun {
+        out: u32,
+        src: u32,
+        start: u32,
+        end: u32,
+    },
     /// Solve algebraic loop block `index`.
     Loop { index: u32 },
 }
@@ -24,7 +27,7 @@ pub(crate) enum Op {
 impl Op {
     pub(crate) fn out(&self) -> u32 {
         match *self {
-            Op::Sum { out, .. } | Op::Neg { out, .. } | Op::Scale { out, .. } | Op::Mul { out, .. } | Op::Fun { out, .. } => out,
+            Op::Lin { out, .. } | Op::Mul { out, .. } | Op::Fun { out, .. } => out,
             Op::Loop { .. } => u32::MAX,
         }
     }
@@ -33,7 +36,7 @@ impl Op {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Term {
     pub src: u32,
-    pub gain: f64,
+    pub coef: f64,
 }
 
 /// An algebraic loop on the tape.
@@ -65,6 +68,7 @@ pub enum StateIc {
 
 #[derive(Debug, Clone)]
 pub struct Program {
+    /// Element slots plus the constant-one slot.
     pub(crate) n_slots: usize,
     pub(crate) tape: Vec<Op>,
     pub(crate) terms: Vec<Term>,
@@ -76,11 +80,21 @@ pub struct Program {
     pub(crate) noises: Vec<(u32, f64, u64)>,
     /// State index → (slot, kind).
     pub(crate) states: Vec<(u32, StateKind)>,
+    /// State index → its derivative as a linear combination, terms[start..end]
+    /// (a time base reads the constant-one slot).
+    pub(crate) derivs: Vec<(u32, u32)>,
     /// Slots of amplifiers and multipliers, for overload checks.
     pub(crate) amplifiers: Vec<u32>,
     pub(crate) names: Vec<String>,
     /// Largest scratch a loop block needs.
     pub(crate) scratch_len: usize,
+    /// Derivatives as one flat sparse matrix over [states, one, noise], when
+    /// the patch is linear and the matrix is no larger than the tape work it
+    /// replaces: (row ends, (column, coefficient)).
+    pub(crate) fast_derivs: Option<(Vec<u32>, Vec<(u32, f64)>)>,
+    /// Every computed slot the same way, for evaluations that need all values:
+    /// (slot, row end) and the entries.
+    pub(crate) fast_values: Option<(Vec<(u32, u32)>, Vec<(u32, f64)>)>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -104,6 +118,17 @@ impl Program {
         let mut amplifiers = Vec::new();
         // Each non-state element's op, before ordering.
         let mut ops: Vec<Option<Op>> = vec![None; n];
+        let one = n as u32;
+        let lin = |terms: &mut Vec<Term>, out: u32, list: &[(u32, f64)]| {
+            let start = terms.len() as u32;
+            terms.extend(list.iter().map(|&(src, coef)| Term { src, coef }));
+            Op::Lin {
+                out,
+                start,
+                end: terms.len() as u32,
+            }
+        };
+        let mut deriv_terms: Vec<Vec<(u32, f64)>> = Vec::new();
         for (i, e) in net.elements.iter().enumerate() {
             let out = i as u32;
             if e.kind.is_amplifier() {
@@ -111,36 +136,77 @@ impl Program {
             }
             match &e.kind {
                 ElementKind::Summer { inputs } => {
-                    let start = terms.len() as u32;
-                    terms.extend(inputs.iter().map(|x| Term { src: slot(x.source), gain: x.gain }));
-                    ops[i] = Some(Op::Sum { out, start, end: terms.len() as u32 });
+                    let l: Vec<(u32, f64)> =
+                        inputs.iter().map(|x| (slot(x.source), -x.gain)).collect();
+                    ops[i] = Some(lin(&mut terms, out, &l));
                 }
-                ElementKind::Inverter { input } => ops[i] = Some(Op::Neg { out, src: slot(*input) }),
+                ElementKind::Inverter { input } => {
+                    ops[i] = Some(lin(&mut terms, out, &[(slot(*input), -1.0)]))
+                }
                 ElementKind::Pot { setting, input, .. } => {
-                    ops[i] = Some(Op::Scale { out, src: slot(*input), k: *setting })
+                    ops[i] = Some(lin(&mut terms, out, &[(slot(*input), *setting)]))
                 }
-                ElementKind::Multiplier { a, b } => ops[i] = Some(Op::Mul { out, a: slot(*a), b: slot(*b) }),
+                ElementKind::Multiplier { a, b } => {
+                    ops[i] = Some(Op::Mul {
+                        out,
+                        a: slot(*a),
+                        b: slot(*b),
+                    })
+                }
                 ElementKind::Function { input, table } => {
                     let start = tables.len() as u32;
                     tables.extend_from_slice(table);
-                    ops[i] = Some(Op::Fun { out, src: slot(*input), start, end: tables.len() as u32 });
+                    ops[i] = Some(Op::Fun {
+                        out,
+                        src: slot(*input),
+                        start,
+                        end: tables.len() as u32,
+                    });
                 }
                 ElementKind::Integrator { inputs, ic } => {
-                    let start = terms.len() as u32;
-                    terms.extend(inputs.iter().map(|x| Term { src: slot(x.source), gain: x.gain }));
                     let ic = match ic {
                         Ic::Value(v) => StateIc::Value(*v),
                         Ic::From(s) => StateIc::From(slot(*s)),
                     };
-                    states.push((out, StateKind::Integrator { start, end: terms.len() as u32, ic }));
+                    let start = terms.len() as u32;
+                    deriv_terms.push(inputs.iter().map(|x| (slot(x.source), -x.gain)).collect());
+                    states.push((
+                        out,
+                        StateKind::Integrator {
+                            start,
+                            end: start,
+                            ic,
+                        },
+                    ));
                 }
                 ElementKind::TimeBase { start, rate } => {
-                    states.push((out, StateKind::TimeBase { start: *start, rate: *rate }))
+                    deriv_terms.push(vec![(one, *rate)]);
+                    states.push((
+                        out,
+                        StateKind::TimeBase {
+                            start: *start,
+                            rate: *rate,
+                        },
+                    ))
                 }
                 ElementKind::Reference { value } => constants.push((out, *value)),
-                ElementKind::Noise { intensity, seed } => noises.push((out, intensity.sqrt(), *seed)),
+                ElementKind::Noise { intensity, seed } => {
+                    noises.push((out, intensity.sqrt(), *seed))
+                }
             }
         }
+        // Derivative terms after the tape's, contiguous, in state order.
+        let mut derivs = Vec::with_capacity(states.len());
+        for (k, dt) in deriv_terms.iter().enumerate() {
+            let start = terms.len() as u32;
+            terms.extend(dt.iter().map(|&(src, coef)| Term { src, coef }));
+            let end = terms.len() as u32;
+            derivs.push((start, end));
+            if let StateKind::Integrator { ic, .. } = states[k].1 {
+                states[k].1 = StateKind::Integrator { start, end, ic };
+            }
+        }
+        constants.push((one, 1.0));
 
         // Order: strongly connected components of the instantaneous graph, in
         // topological order. Singletons without a self-edge are plain ops.
@@ -171,39 +237,36 @@ impl Program {
             }
             let mut members: Vec<usize> = scc.iter().map(|x| x.index()).collect();
             members.sort_unstable();
-            let block_ops: Vec<Op> = members.iter().map(|&m| ops[m].expect("loop members are computed elements")).collect();
+            let block_ops: Vec<Op> = members
+                .iter()
+                .map(|&m| ops[m].expect("loop members are computed elements"))
+                .collect();
             let name = net
                 .loops
                 .iter()
                 .find(|l| l.members.iter().any(|m| m.index() == members[0]))
                 .map(|l| l.describe(&net.elements))
-                .unwrap_or_else(|| members.iter().map(|&m| net.elements[m].name.clone()).collect::<Vec<_>>().join(", "));
+                .unwrap_or_else(|| {
+                    members
+                        .iter()
+                        .map(|&m| net.elements[m].name.clone())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                });
             let k = members.len();
-            let linear = block_ops.iter().all(|op| matches!(op, Op::Sum { .. } | Op::Neg { .. } | Op::Scale { .. }));
+            let linear = block_ops.iter().all(|op| matches!(op, Op::Lin { .. }));
             let inverse = if linear {
                 // x_i = Σ_j M_ij x_j + u_i; build I − M and invert it once.
                 let pos = |s: u32| members.iter().position(|&m| m as u32 == s);
                 let mut a = nalgebra::DMatrix::<f64>::identity(k, k);
                 for (r, op) in block_ops.iter().enumerate() {
-                    match *op {
-                        Op::Sum { start, end, .. } => {
-                            for t in &terms[start as usize..end as usize] {
-                                if let Some(c) = pos(t.src) {
-                                    a[(r, c)] += t.gain;
-                                }
-                            }
+                    let Op::Lin { start, end, .. } = *op else {
+                        unreachable!("linear loop")
+                    };
+                    for t in &terms[start as usize..end as usize] {
+                        if let Some(c) = pos(t.src) {
+                            a[(r, c)] -= t.coef;
                         }
-                        Op::Neg { src, .. } => {
-                            if let Some(c) = pos(src) {
-                                a[(r, c)] += 1.0;
-                            }
-                        }
-                        Op::Scale { src, k: s, .. } => {
-                            if let Some(c) = pos(src) {
-                                a[(r, c)] -= s;
-                            }
-                        }
-                        _ => unreachable!("linear loop"),
                     }
                 }
                 let inv = a.clone().try_inverse().filter(|inv| {
@@ -227,12 +290,20 @@ impl Program {
                 None
             };
             scratch_len = scratch_len.max(k * k + 4 * k);
-            tape.push(Op::Loop { index: loops.len() as u32 });
-            loops.push(LoopBlock { ops: block_ops, inverse, name });
+            tape.push(Op::Loop {
+                index: loops.len() as u32,
+            });
+            loops.push(LoopBlock {
+                ops: block_ops,
+                inverse,
+                name,
+            });
         }
 
-        Ok(Program {
-            n_slots: n,
+        let tape = order_by_level(tape, &loops, &terms, &tables, n + 1);
+        let mut prog = Program {
+            n_slots: n + 1,
+            derivs,
             tape,
             terms,
             tables,
@@ -241,13 +312,71 @@ impl Program {
             noises,
             states,
             amplifiers,
-            names: net.elements.iter().map(|e| e.name.clone()).collect(),
+            names: net
+                .elements
+                .iter()
+                .map(|e| e.name.clone())
+                .chain(std::iter::once("(one)".to_string()))
+                .collect(),
             scratch_len,
-        })
+            fast_derivs: None,
+            fast_values: None,
+        };
+        if let Some(lf) = prog.linear_form() {
+            let nnz: usize = lf.derivs.iter().map(|r| r.len()).sum();
+            // The tape costs about one dependent multiply-add per term; the matrix
+            // one independent multiply-add per entry, several in flight at once.
+            if nnz <= 4 * prog.terms.len() {
+                let mut ends = Vec::with_capacity(lf.derivs.len());
+                let mut entries = Vec::with_capacity(nnz);
+                for r in &lf.derivs {
+                    entries.extend_from_slice(r);
+                    ends.push(entries.len() as u32);
+                }
+                prog.fast_derivs = Some((ends, entries));
+            }
+            let computed = prog.evaluation_order();
+            let nnz_v: usize = computed.iter().map(|&s| lf.rows[s as usize].len()).sum();
+            if nnz_v <= 4 * prog.terms.len() {
+                let mut ends = Vec::with_capacity(computed.len());
+                let mut entries = Vec::with_capacity(nnz_v);
+                for &s in &computed {
+                    entries.extend_from_slice(&lf.rows[s as usize]);
+                    ends.push((s, entries.len() as u32));
+                }
+                prog.fast_values = Some((ends, entries));
+            }
+        }
+        prog.check_indices();
+        Ok(prog)
     }
 
+    /// The invariant the evaluator's unchecked indexing relies on: every
+    /// source is a slot, every folded column an input.
+    fn check_indices(&self) {
+        assert!(
+            self.terms.iter().all(|t| (t.src as usize) < self.n_slots),
+            "term source out of range"
+        );
+        let width = self.states.len() + 1 + self.noises.len();
+        if let Some((_, e)) = &self.fast_derivs {
+            assert!(
+                e.iter().all(|&(c, _)| (c as usize) < width),
+                "folded column out of range"
+            );
+        }
+        if let Some((ends, e)) = &self.fast_values {
+            assert!(
+                e.iter().all(|&(c, _)| (c as usize) < width),
+                "folded column out of range"
+            );
+            assert!(ends.iter().all(|&(s, _)| (s as usize) < self.n_slots));
+        }
+    }
+
+    /// Number of element slots (slot i = element i).
     pub fn n_slots(&self) -> usize {
-        self.n_slots
+        self.n_slots - 1
     }
 
     pub fn n_states(&self) -> usize {
@@ -280,7 +409,9 @@ impl Program {
         let mut v = Vec::with_capacity(self.n_slots);
         for op in &self.tape {
             match op {
-                Op::Loop { index } => v.extend(self.loops[*index as usize].ops.iter().map(|o| o.out())),
+                Op::Loop { index } => {
+                    v.extend(self.loops[*index as usize].ops.iter().map(|o| o.out()))
+                }
                 other => v.push(other.out()),
             }
         }
@@ -291,4 +422,59 @@ impl Program {
     pub fn tape_len(&self) -> usize {
         self.evaluation_order().len()
     }
+}
+
+/// Reorders a topologically sorted tape by dependency level, and within a
+/// level by instruction kind and length: the order stays valid (every op's
+/// sources lie at lower levels) while runs of alike instructions keep the
+/// branch predictor on track and independent ops overlap in the pipeline.
+fn order_by_level(
+    tape: Vec<Op>,
+    loops: &[LoopBlock],
+    terms: &[Term],
+    tables: &[(f64, f64)],
+    n_slots: usize,
+) -> Vec<Op> {
+    let _ = tables;
+    let mut level = vec![0u32; n_slots];
+    let sources = |op: &Op, out: &mut Vec<u32>| {
+        out.clear();
+        match *op {
+            Op::Lin { start, end, .. } => {
+                out.extend(terms[start as usize..end as usize].iter().map(|t| t.src))
+            }
+            Op::Mul { a, b, .. } => out.extend([a, b]),
+            Op::Fun { src, .. } => out.push(src),
+            Op::Loop { .. } => {}
+        }
+    };
+    let mut buf = Vec::new();
+    let mut keyed: Vec<(u32, u8, u32, usize, Op)> = Vec::with_capacity(tape.len());
+    for (i, op) in tape.iter().enumerate() {
+        let members: Vec<Op> = match op {
+            Op::Loop { index } => loops[*index as usize].ops.clone(),
+            other => vec![*other],
+        };
+        let mut lv = 0;
+        for m in &members {
+            sources(m, &mut buf);
+            for &s in &buf {
+                if !members.iter().any(|x| x.out() == s) {
+                    lv = lv.max(level[s as usize] + 1);
+                }
+            }
+        }
+        for m in &members {
+            level[m.out() as usize] = lv;
+        }
+        let (kind, len) = match *op {
+            Op::Lin { start, end, .. } => (0u8, end - start),
+            Op::Mul { .. } => (1, 0),
+            Op::Fun { .. } => (2, 0),
+            Op::Loop { .. } => (3, 0),
+        };
+        keyed.push((lv, kind, len, i, *op));
+    }
+    keyed.sort_by_key(|k| (k.0, k.1, k.2, k.3));
+    keyed.into_iter().map(|k| k.4).collect()
 }

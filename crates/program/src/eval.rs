@@ -11,6 +11,8 @@ use crate::noise::gaussian;
 pub struct Workspace {
     pub values: Vec<f64>,
     scratch: Vec<f64>,
+    /// [states, 1, noise] for the folded linear form.
+    inputs: Vec<f64>,
 }
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -25,7 +27,9 @@ pub enum EvalError {
         iterations: usize,
         residual: f64,
     },
-    #[error("the IC inputs depend on each other through the integrators {names}; IC mode cannot settle")]
+    #[error(
+        "the IC inputs depend on each other through the integrators {names}; IC mode cannot settle"
+    )]
     IcLoop { names: String },
 }
 
@@ -40,6 +44,7 @@ impl Program {
         Workspace {
             values,
             scratch: vec![0.0; self.scratch_len],
+            inputs: vec![0.0; self.states.len() + 1 + self.noises.len()],
         }
     }
 
@@ -55,13 +60,29 @@ impl Program {
 
     /// Computes every slot from the state vector `y`.
     pub fn eval(&self, ws: &mut Workspace, y: &[f64]) -> Result<(), EvalError> {
+        if let Some((ends, entries)) = &self.fast_values {
+            self.gather_inputs(ws, y);
+            let v = &mut ws.values;
+            for (k, &(s, _)) in self.states.iter().enumerate() {
+                v[s as usize] = y[k];
+            }
+            let x = &ws.inputs[..];
+            let mut start = 0usize;
+            for &(slot, end) in ends {
+                v[slot as usize] = dot(&entries[start..end as usize], x);
+                start = end as usize;
+            }
+            return Ok(());
+        }
         let v = &mut ws.values;
         for (k, &(s, _)) in self.states.iter().enumerate() {
             v[s as usize] = y[k];
         }
         for op in &self.tape {
             match *op {
-                Op::Loop { index } => self.solve_loop(&self.loops[index as usize], v, &mut ws.scratch)?,
+                Op::Loop { index } => {
+                    self.solve_loop(&self.loops[index as usize], v, &mut ws.scratch)?
+                }
                 op => {
                     let x = self.op_value(op, v);
                     v[op.out() as usize] = x;
@@ -74,22 +95,21 @@ impl Program {
     #[inline(always)]
     fn op_value(&self, op: Op, v: &[f64]) -> f64 {
         match op {
-            Op::Sum { start, end, .. } => {
-                let mut acc = 0.0;
-                for t in &self.terms[start as usize..end as usize] {
-                    acc += t.gain * v[t.src as usize];
-                }
-                -acc
-            }
-            Op::Neg { src, .. } => -v[src as usize],
-            Op::Scale { src, k, .. } => k * v[src as usize],
+            Op::Lin { start, end, .. } => lin(&self.terms[start as usize..end as usize], v),
             Op::Mul { a, b, .. } => v[a as usize] * v[b as usize],
-            Op::Fun { src, start, end, .. } => interpolate(&self.tables[start as usize..end as usize], v[src as usize]),
+            Op::Fun {
+                src, start, end, ..
+            } => interpolate(&self.tables[start as usize..end as usize], v[src as usize]),
             Op::Loop { .. } => unreachable!("loops are solved as blocks"),
         }
     }
 
-    fn solve_loop(&self, block: &LoopBlock, v: &mut [f64], scratch: &mut [f64]) -> Result<(), EvalError> {
+    fn solve_loop(
+        &self,
+        block: &LoopBlock,
+        v: &mut [f64],
+        scratch: &mut [f64],
+    ) -> Result<(), EvalError> {
         let k = block.ops.len();
         if let Some(inv) = &block.inverse {
             // u = the members evaluated with the loop opened (members read as 0).
@@ -158,7 +178,14 @@ impl Program {
         })
     }
 
-    fn loop_residual(&self, block: &LoopBlock, v: &mut [f64], x: &[f64], fx: &mut [f64], r: &mut [f64]) {
+    fn loop_residual(
+        &self,
+        block: &LoopBlock,
+        v: &mut [f64],
+        x: &[f64],
+        fx: &mut [f64],
+        r: &mut [f64],
+    ) {
         for (i, op) in block.ops.iter().enumerate() {
             v[op.out() as usize] = x[i];
         }
@@ -176,23 +203,60 @@ impl Program {
             dy.fill(0.0);
             return;
         }
-        let v = &ws.values;
-        for (k, &(_, kind)) in self.states.iter().enumerate() {
-            dy[k] = match kind {
-                StateKind::Integrator { start, end, .. } => {
-                    let mut acc = 0.0;
-                    for t in &self.terms[start as usize..end as usize] {
-                        acc += t.gain * v[t.src as usize];
-                    }
-                    -acc
-                }
-                StateKind::TimeBase { rate, .. } => rate,
-            };
+        let v = ws.values.as_slice();
+        for (d, &(start, end)) in dy.iter_mut().zip(&self.derivs) {
+            *d = lin(&self.terms[start as usize..end as usize], v);
+        }
+    }
+
+    /// Only the state derivatives at `y`, the work of a solver's inner
+    /// stages. Uses the folded linear form when the patch has one (the slot
+    /// values in `ws` are then not updated), else the tape.
+    pub fn derivs_at(
+        &self,
+        ws: &mut Workspace,
+        mode: Mode,
+        y: &[f64],
+        dy: &mut [f64],
+    ) -> Result<(), EvalError> {
+        let Some((ends, entries)) = &self.fast_derivs else {
+            return self.rhs(ws, mode, y, dy);
+        };
+        if mode != Mode::Op {
+            dy.fill(0.0);
+            return Ok(());
+        }
+        self.gather_inputs(ws, y);
+        let x = &ws.inputs[..];
+        let mut start = 0usize;
+        for (d, &end) in dy.iter_mut().zip(ends) {
+            *d = dot(&entries[start..end as usize], x);
+            start = end as usize;
+        }
+        Ok(())
+    }
+
+    /// Gathers the inputs [y, 1, noise] of the folded form, so its rows are
+    /// plain dot products.
+    #[inline]
+    fn gather_inputs(&self, ws: &mut Workspace, y: &[f64]) {
+        let n = y.len();
+        let x = &mut ws.inputs;
+        x[..n].copy_from_slice(y);
+        x[n] = 1.0;
+        for (j, &(s, _, _)) in self.noises.iter().enumerate() {
+            x[n + 1 + j] = ws.values[s as usize];
         }
     }
 
     /// The right-hand side in one call: eval then derivs.
-    pub fn rhs(&self, ws: &mut Workspace, mode: Mode, y: &[f64], dy: &mut [f64]) -> Result<(), EvalError> {
+    pub fn rhs(
+        &self,
+        ws: &mut Workspace,
+        mode: Mode,
+        y: &[f64],
+        dy: &mut [f64],
+    ) -> Result<(), EvalError> {
         self.eval(ws, y)?;
         self.derivs(ws, mode, dy);
         Ok(())
@@ -204,8 +268,14 @@ impl Program {
     pub fn initial_state(&self, ws: &mut Workspace, y: &mut [f64]) -> Result<(), EvalError> {
         for (k, &(_, kind)) in self.states.iter().enumerate() {
             y[k] = match kind {
-                StateKind::Integrator { ic: StateIc::Value(v), .. } => v,
-                StateKind::Integrator { ic: StateIc::From(_), .. } => 0.0,
+                StateKind::Integrator {
+                    ic: StateIc::Value(v),
+                    ..
+                } => v,
+                StateKind::Integrator {
+                    ic: StateIc::From(_),
+                    ..
+                } => 0.0,
                 StateKind::TimeBase { start, .. } => start,
             };
         }
@@ -214,7 +284,10 @@ impl Program {
             .iter()
             .enumerate()
             .filter_map(|(k, &(_, kind))| match kind {
-                StateKind::Integrator { ic: StateIc::From(s), .. } => Some((k, s)),
+                StateKind::Integrator {
+                    ic: StateIc::From(s),
+                    ..
+                } => Some((k, s)),
                 _ => None,
             })
             .collect();
@@ -253,6 +326,33 @@ impl Program {
             .chain(self.evaluation_order())
             .find(|&s| !v[s as usize].is_finite())
     }
+}
+
+/// Σ coef·v[src]: the one inner loop of a linear patch.
+#[inline(always)]
+fn lin(terms: &[crate::compile::Term], v: &[f64]) -> f64 {
+    let mut acc = 0.0;
+    for t in terms {
+        debug_assert!((t.src as usize) < v.len());
+        // SAFETY: `Program::compile` only emits sources that are slots of the
+        // netlist, and every workspace has exactly `n_slots` values
+        // (`Program::check_indices` asserts both at compile time).
+        acc += t.coef * unsafe { *v.get_unchecked(t.src as usize) };
+    }
+    acc
+}
+
+/// Σ coef·x[col] over sparse entries, for the folded linear form.
+#[inline(always)]
+fn dot(entries: &[(u32, f64)], x: &[f64]) -> f64 {
+    let mut acc = 0.0;
+    for &(c, coef) in entries {
+        debug_assert!((c as usize) < x.len());
+        // SAFETY: columns are < states + 1 + noises = x.len() by construction
+        // of `LinearForm` (checked in `Program::check_indices`).
+        acc += coef * unsafe { *x.get_unchecked(c as usize) };
+    }
+    acc
 }
 
 /// Piecewise-linear table lookup, held constant beyond the end points as a
@@ -345,7 +445,11 @@ mod tests {
         let prog = program(&y);
         let mut ws = prog.new_workspace();
         prog.eval(&mut ws, &[]).unwrap();
-        assert!((ws.values[1] + 1.0 / 3.0).abs() < 1e-15, "x = {}", ws.values[1]);
+        assert!(
+            (ws.values[1] + 1.0 / 3.0).abs() < 1e-15,
+            "x = {}",
+            ws.values[1]
+        );
         assert!((ws.values[2] + 1.0 / 6.0).abs() < 1e-15);
     }
 
@@ -359,7 +463,11 @@ mod tests {
         let mut ws = prog.new_workspace();
         prog.eval(&mut ws, &[]).unwrap();
         let want = (-1.0 + 3.0f64.sqrt()) / 2.0;
-        assert!((ws.values[3] - want).abs() < 1e-12, "x = {} want {want}", ws.values[3]);
+        assert!(
+            (ws.values[3] - want).abs() < 1e-12,
+            "x = {} want {want}",
+            ws.values[3]
+        );
     }
 
     #[test]
@@ -382,7 +490,10 @@ mod tests {
         );
         let p = anacomp_patch::load_str("t.yaml", &y).unwrap();
         let (n, _) = validate(&p, ValidateOptions::default()).unwrap();
-        assert!(matches!(Program::compile(&n), Err(CompileError::SingularLoop { .. })));
+        assert!(matches!(
+            Program::compile(&n),
+            Err(CompileError::SingularLoop { .. })
+        ));
     }
 
     #[test]

@@ -11,8 +11,10 @@
 
 mod compile;
 mod eval;
+mod linear;
 mod noise;
 
 pub use compile::{CompileError, Program, StateIc, StateKind};
 pub use eval::{EvalError, Workspace};
+pub use linear::LinearForm;
 pub use noise::gaussian;

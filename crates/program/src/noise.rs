@@ -56,7 +56,11 @@ mod tests {
         for k in 0..n {
             c += gaussian(7, k) * gaussian(7, k + 1);
         }
-        assert!((c / n as f64).abs() < 0.02, "lag-1 correlation {}", c / n as f64);
+        assert!(
+            (c / n as f64).abs() < 0.02,
+            "lag-1 correlation {}",
+            c / n as f64
+        );
     }
 
     #[test]

@@ -51,7 +51,9 @@ impl Default for RunOptions {
 
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
-    #[error("the run went non-finite at t = {time:.6} s: the output of {element} is {value:e}{hint}")]
+    #[error(
+        "the run went non-finite at t = {time:.6} s: the output of {element} is {value:e}{hint}"
+    )]
     NonFinite {
         element: String,
         value: f64,
@@ -68,7 +70,12 @@ pub enum RunError {
         "the integrator gave up at t = {time:.6} s ({message}); the largest output is {element} = {value:e}: \
          check the signs around it, a positive feedback loop grows without bound"
     )]
-    Solver { time: f64, message: String, element: String, value: f64 },
+    Solver {
+        time: f64,
+        message: String,
+        element: String,
+        value: f64,
+    },
     #[error("invalid run option: {0}")]
     Options(String),
 }
@@ -86,7 +93,7 @@ impl System for Machine<'_> {
     }
     #[inline]
     fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), EvalError> {
-        self.prog.rhs(self.ws, self.mode, y, dy)
+        self.prog.derivs_at(self.ws, self.mode, y, dy)
     }
 }
 
@@ -166,12 +173,16 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
     }
     let sample = opts.sample.map(|s| s * ts).unwrap_or(cfg.sample);
     if !(sample > 0.0 && sample.is_finite()) {
-        return Err(RunError::Options(format!("the sampling interval must be positive, got {sample}")));
+        return Err(RunError::Options(format!(
+            "the sampling interval must be positive, got {sample}"
+        )));
     }
     let mut modes: Vec<ModeSegment> = cfg.modes.clone();
     if let Some(until) = opts.until {
         if !(until > 0.0 && until.is_finite()) {
-            return Err(RunError::Options(format!("--until must be a positive time, got {until}")));
+            return Err(RunError::Options(format!(
+                "--until must be a positive time, got {until}"
+            )));
         }
         let until = until * ts;
         let mut acc = 0.0;
@@ -181,13 +192,19 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
                 break;
             }
             let d = m.duration.min(until - acc);
-            kept.push(ModeSegment { mode: m.mode, duration: d });
+            kept.push(ModeSegment {
+                mode: m.mode,
+                duration: d,
+            });
             acc += d;
         }
         if acc < until {
             match kept.last_mut() {
                 Some(last) if last.mode != Mode::Ic => last.duration += until - acc,
-                _ => kept.push(ModeSegment { mode: Mode::Op, duration: until - acc }),
+                _ => kept.push(ModeSegment {
+                    mode: Mode::Op,
+                    duration: until - acc,
+                }),
             }
         }
         modes = kept;
@@ -201,7 +218,10 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
     };
     let n_samples = (t_total / sample + 1e-9).floor() as usize + 1;
     let mut time = Vec::with_capacity(n_samples);
-    let mut traces: Vec<Vec<f64>> = slots.iter().map(|_| Vec::with_capacity(n_samples)).collect();
+    let mut traces: Vec<Vec<f64>> = slots
+        .iter()
+        .map(|_| Vec::with_capacity(n_samples))
+        .collect();
 
     let n = prog.n_states();
     let mut ws = prog.new_workspace();
@@ -217,7 +237,10 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
     let mut stats = RunStats::default();
     let mut next_sample = 0usize;
     let mut halted: Option<(f64, String)> = None;
-    let eval_err = |time: f64, source: EvalError| RunError::Eval { time: time / ts, source };
+    let eval_err = |time: f64, source: EvalError| RunError::Eval {
+        time: time / ts,
+        source,
+    };
 
     let tick_of = |t: f64| ((t / clock) * (1.0 + 1e-12) + 1e-9).floor().max(0.0) as u64;
     let set_noise = |ws: &mut Workspace, t: f64| {
@@ -231,7 +254,10 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
         ($t_hi:expr, $inclusive:expr) => {{
             loop {
                 let ts_m = next_sample as f64 * sample;
-                if next_sample >= n_samples || ts_m > $t_hi + 1e-9 * sample || (!$inclusive && ts_m >= $t_hi - 1e-9 * sample) {
+                if next_sample >= n_samples
+                    || ts_m > $t_hi + 1e-9 * sample
+                    || (!$inclusive && ts_m >= $t_hi - 1e-9 * sample)
+                {
                     break;
                 }
                 set_noise(&mut ws_s, ts_m);
@@ -246,14 +272,19 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
     }
 
     set_noise(&mut ws, 0.0);
-    prog.initial_state(&mut ws, &mut y).map_err(|e| eval_err(0.0, e))?;
+    prog.initial_state(&mut ws, &mut y)
+        .map_err(|e| eval_err(0.0, e))?;
     watch.observe(&ws.values, 0.0, 0.0, true);
     let mut t = 0.0f64;
     let mut rk4 = Rk4::new(n);
     let mut dopri = match integrator {
         Integrator::Dopri5 { rtol, atol } => Some(Dopri5::new(
             n,
-            Tolerances { rtol, atol, ..Tolerances::default() },
+            Tolerances {
+                rtol,
+                atol,
+                ..Tolerances::default()
+            },
         )),
         Integrator::Rk4 { .. } => None,
     };
@@ -264,7 +295,8 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
             Mode::Ic | Mode::Hold => {
                 if seg.mode == Mode::Ic {
                     set_noise(&mut ws, t);
-                    prog.initial_state(&mut ws, &mut y).map_err(|e| eval_err(t, e))?;
+                    prog.initial_state(&mut ws, &mut y)
+                        .map_err(|e| eval_err(t, e))?;
                 }
                 sample_constant!(t_end, false);
                 t = t_end;
@@ -283,7 +315,8 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
                 let mut last_tick = tick_of(t);
                 set_noise(&mut ws, t);
                 set_noise(&mut ws_s, t);
-                prog.rhs(&mut ws, Mode::Op, &y, &mut f0).map_err(|e| eval_err(t, e))?;
+                prog.rhs(&mut ws, Mode::Op, &y, &mut f0)
+                    .map_err(|e| eval_err(t, e))?;
                 while t < t_end - 1e-12 * t_end.abs().max(1.0) {
                     // Steps end at the segment end and at noise clock ticks, so each
                     // step sees one held noise value.
@@ -300,7 +333,8 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
                             last_tick = tick;
                             set_noise(&mut ws, t);
                             set_noise(&mut ws_s, t);
-                            prog.rhs(&mut ws, Mode::Op, &y, &mut f0).map_err(|e| eval_err(t, e))?;
+                            prog.rhs(&mut ws, Mode::Op, &y, &mut f0)
+                                .map_err(|e| eval_err(t, e))?;
                             if let Some(d) = dopri.as_mut() {
                                 d.reset();
                             }
@@ -310,14 +344,31 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
                     let t0 = t;
                     match (&mut dopri, integrator) {
                         (None, Integrator::Rk4 { dt }) => {
-                            let h = if limit - t < dt * (1.0 + 1e-9) { limit - t } else { dt };
-                            let mut m = Machine { prog, ws: &mut ws, mode: Mode::Op };
-                            rk4.step_with_k1(&mut m, t, &mut y, h, &f0).map_err(|e| eval_err(t, e))?;
-                            t = if (limit - (t + h)).abs() < 1e-12 * limit.abs().max(1.0) { limit } else { t + h };
+                            let h = if limit - t < dt * (1.0 + 1e-9) {
+                                limit - t
+                            } else {
+                                dt
+                            };
+                            let mut m = Machine {
+                                prog,
+                                ws: &mut ws,
+                                mode: Mode::Op,
+                            };
+                            rk4.step_with_k1(&mut m, t, &mut y, h, &f0)
+                                .map_err(|e| eval_err(t, e))?;
+                            t = if (limit - (t + h)).abs() < 1e-12 * limit.abs().max(1.0) {
+                                limit
+                            } else {
+                                t + h
+                            };
                             stats.rhs_evals += 4;
                         }
                         (Some(d), _) => {
-                            let mut m = Machine { prog, ws: &mut ws, mode: Mode::Op };
+                            let mut m = Machine {
+                                prog,
+                                ws: &mut ws,
+                                mode: Mode::Op,
+                            };
                             let before = d.stats();
                             match d.step(&mut m, &mut t, &mut y, limit) {
                                 Ok(info) => stats.rejected += info.rejected,
@@ -328,7 +379,12 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
                                 Err(e) => {
                                     let _ = prog.eval(&mut ws, &y);
                                     let (element, value) = largest_output(prog, &ws);
-                                    return Err(RunError::Solver { time: t / ts, message: e.to_string(), element, value });
+                                    return Err(RunError::Solver {
+                                        time: t / ts,
+                                        message: e.to_string(),
+                                        element,
+                                        value,
+                                    });
                                 }
                             }
                             stats.rhs_evals += d.stats().rhs_evals - before.rhs_evals;
@@ -338,7 +394,8 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
                     stats.steps += 1;
                     // Values and derivative at the new state: the overload check,
                     // the end slope for sampling, and the next step's first stage.
-                    prog.rhs(&mut ws, Mode::Op, &y, &mut f1).map_err(|e| eval_err(t, e))?;
+                    prog.rhs(&mut ws, Mode::Op, &y, &mut f1)
+                        .map_err(|e| eval_err(t, e))?;
                     if !y.iter().sum::<f64>().is_finite() || !f1.iter().sum::<f64>().is_finite() {
                         return Err(non_finite(prog, &mut ws, &y, t / ts));
                     }
@@ -351,7 +408,12 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
                         if (tsm - t).abs() <= 1e-9 * sample {
                             ys.copy_from_slice(&y);
                         } else if let Some(d) = dopri.as_ref() {
-                            d.interpolate(tsm, &mut ys).map_err(|e| RunError::Options(format!("dense output failed at t = {}: {e}", tsm / ts)))?;
+                            d.interpolate(tsm, &mut ys).map_err(|e| {
+                                RunError::Options(format!(
+                                    "dense output failed at t = {}: {e}",
+                                    tsm / ts
+                                ))
+                            })?;
                         } else {
                             hermite(t0, t, &y0, &y, &f0, &f1, tsm.max(t0), &mut ys);
                         }
@@ -396,18 +458,33 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
     for i in 0..watch.slots.len() {
         let name = prog.name(watch.slots[i]).to_string();
         if let Some(tc) = watch.latched[i] {
-            overloads.push(Overload { element: name.clone(), first_time: tc / ts, peak: watch.peak[i] });
+            overloads.push(Overload {
+                element: name.clone(),
+                first_time: tc / ts,
+                peak: watch.peak[i],
+            });
         }
-        peaks.push(Peak { element: name, peak: watch.peak[i], value: watch.peak_value[i], time: watch.peak_time[i] / ts });
+        peaks.push(Peak {
+            element: name,
+            peak: watch.peak[i],
+            value: watch.peak_value[i],
+            time: watch.peak_time[i] / ts,
+        });
     }
     overloads.sort_by(|a, b| a.first_time.total_cmp(&b.first_time));
     let stop = match halted {
-        Some((tc, element)) => StopReason::HaltedOnOverload { time: tc / ts, element },
+        Some((tc, element)) => StopReason::HaltedOnOverload {
+            time: tc / ts,
+            element,
+        },
         None => StopReason::Completed { time: t_total / ts },
     };
     Ok(Run {
         time,
-        signals: slots.iter().map(|&s| (s, prog.name(s).to_string())).collect(),
+        signals: slots
+            .iter()
+            .map(|&s| (s, prog.name(s).to_string()))
+            .collect(),
         traces,
         overloads,
         peaks,
@@ -420,7 +497,16 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
 /// values and slopes at both ends (third-order accurate, like the dense
 /// output sampling needs).
 #[allow(clippy::too_many_arguments)]
-fn hermite(t0: f64, t1: f64, y0: &[f64], y1: &[f64], f0: &[f64], f1: &[f64], t: f64, out: &mut [f64]) {
+fn hermite(
+    t0: f64,
+    t1: f64,
+    y0: &[f64],
+    y1: &[f64],
+    f0: &[f64],
+    f1: &[f64],
+    t: f64,
+    out: &mut [f64],
+) {
     let h = t1 - t0;
     let s = (t - t0) / h;
     let h00 = (1.0 + 2.0 * s) * (1.0 - s) * (1.0 - s);
@@ -439,7 +525,8 @@ fn non_finite(prog: &Program, ws: &mut Workspace, y: &[f64], time: f64) -> RunEr
             element: prog.name(slot).to_string(),
             value: ws.values[slot as usize],
             time,
-            hint: ". Check the signs around it: a positive feedback loop grows without bound".to_string(),
+            hint: ". Check the signs around it: a positive feedback loop grows without bound"
+                .to_string(),
         },
         None => {
             // The state is still finite but the solver could not continue: name the
@@ -449,7 +536,8 @@ fn non_finite(prog: &Program, ws: &mut Workspace, y: &[f64], time: f64) -> RunEr
                 element,
                 value: v,
                 time,
-                hint: " (the largest output; its next step overflowed). Check the signs around it".to_string(),
+                hint: " (the largest output; its next step overflowed). Check the signs around it"
+                    .to_string(),
             }
         }
     }

@@ -23,7 +23,12 @@ fn go(body: &str, opts: RunOptions) -> Run {
 }
 
 fn all(integrator: Integrator, until: f64) -> RunOptions {
-    RunOptions { integrator: Some(integrator), until: Some(until), record: Record::All, ..RunOptions::default() }
+    RunOptions {
+        integrator: Some(integrator),
+        until: Some(until),
+        record: Record::All,
+        ..RunOptions::default()
+    }
 }
 
 fn last(r: &Run, name: &str) -> f64 {
@@ -34,13 +39,23 @@ fn last(r: &Run, name: &str) -> f64 {
 fn exponential_decay() {
     // x' = −0.5 x, x(0) = 0.8.
     let body = "elements:\n  - {id: X, kind: integrator, ic: 0.8, inputs: [{from: P}]}\n  - {id: P, kind: pot, setting: 0.5, input: X}\n";
-    for integ in [Integrator::Rk4 { dt: 1e-3 }, Integrator::Dopri5 { rtol: 1e-10, atol: 1e-12 }] {
+    for integ in [
+        Integrator::Rk4 { dt: 1e-3 },
+        Integrator::Dopri5 {
+            rtol: 1e-10,
+            atol: 1e-12,
+        },
+    ] {
         let r = go(body, all(integ, 4.0));
         let x = r.trace("X").unwrap();
         for (i, &t) in r.time.iter().enumerate() {
             let want = 0.8 * (-0.5 * t).exp();
             // RK4 at dt 1e-3 has global error ~1e-14 here; Hermite sampling between steps adds < 1e-12.
-            assert!((x[i] - want).abs() < 1e-9, "{integ:?} t={t}: {} vs {want} (tol 1e-9)", x[i]);
+            assert!(
+                (x[i] - want).abs() < 1e-9,
+                "{integ:?} t={t}: {} vs {want} (tol 1e-9)",
+                x[i]
+            );
         }
     }
 }
@@ -51,14 +66,31 @@ const OSC: &str = "elements:\n  - {id: A, kind: integrator, ic: 0.5, inputs: [{f
 fn harmonic_oscillator_dopri5_ten_periods() {
     // A'' = −A: A = 0.5 cos t, B = 0.5 sin t, over 10 periods.
     let t_end = 20.0 * std::f64::consts::PI;
-    let r = go(OSC, RunOptions { sample: Some(0.05), ..all(Integrator::Dopri5 { rtol: 1e-10, atol: 1e-12 }, t_end) });
+    let r = go(
+        OSC,
+        RunOptions {
+            sample: Some(0.05),
+            ..all(
+                Integrator::Dopri5 {
+                    rtol: 1e-10,
+                    atol: 1e-12,
+                },
+                t_end,
+            )
+        },
+    );
     let (a, b) = (r.trace("A").unwrap(), r.trace("B").unwrap());
     let mut worst = 0.0f64;
     for (i, &t) in r.time.iter().enumerate() {
-        worst = worst.max((a[i] - 0.5 * t.cos()).abs()).max((b[i] - 0.5 * t.sin()).abs());
+        worst = worst
+            .max((a[i] - 0.5 * t.cos()).abs())
+            .max((b[i] - 0.5 * t.sin()).abs());
     }
     // Dense-output samples included; the issue asks for error below 1e-7 of the amplitude.
-    assert!(worst < 1e-7 * 0.5, "max error {worst:e} over 10 periods (tol 5e-8)");
+    assert!(
+        worst < 1e-7 * 0.5,
+        "max error {worst:e} over 10 periods (tol 5e-8)"
+    );
 }
 
 #[test]
@@ -68,12 +100,17 @@ fn harmonic_oscillator_rk4_is_fourth_order() {
         let r = go(OSC, all(Integrator::Rk4 { dt }, t_end));
         let t = *r.time.last().unwrap();
         assert!((t - t_end).abs() < 1e-9);
-        (last(&r, "A") - 0.5 * t.cos()).abs().max((last(&r, "B") - 0.5 * t.sin()).abs())
+        (last(&r, "A") - 0.5 * t.cos())
+            .abs()
+            .max((last(&r, "B") - 0.5 * t.sin()).abs())
     };
     let (e1, e2) = (err(0.02), err(0.01));
     let ratio = e1 / e2;
     // 4th order: halving dt divides the error by 16.
-    assert!((14.0..18.0).contains(&ratio), "error ratio {ratio} (e1 {e1:e}, e2 {e2:e}), expected 16 ± 2");
+    assert!(
+        (14.0..18.0).contains(&ratio),
+        "error ratio {ratio} (e1 {e1:e}, e2 {e2:e}), expected 16 ± 2"
+    );
 }
 
 #[test]
@@ -86,7 +123,11 @@ fn integrator_chain_gives_powers_of_t() {
         for (k, w) in want.iter().enumerate() {
             let got = r.trace(&format!("I{}", k + 1)).unwrap()[i];
             // RK4 is exact for polynomials of degree ≤ 4: only rounding remains.
-            assert!((got - w).abs() < 1e-13, "I{} at t={t}: {got} vs {w} (tol 1e-13)", k + 1);
+            assert!(
+                (got - w).abs() < 1e-13,
+                "I{} at t={t}: {got} vs {w} (tol 1e-13)",
+                k + 1
+            );
         }
     }
 }
@@ -95,12 +136,32 @@ fn integrator_chain_gives_powers_of_t() {
 fn multiplier_and_function_generator() {
     // T = t; M = T·T = t²; F = table(T) with breakpoints.
     let body = "elements:\n  - {id: T, kind: timebase, rate: 1}\n  - {id: M, kind: multiplier, inputs: [{from: T}, {from: T}]}\n  - {id: F, kind: function, input: T, table: [[0, 0], [0.25, 0.5], [0.5, -0.5], [1, 0]]}\n";
-    let r = go(body, RunOptions { sample: Some(0.01), ..all(Integrator::Rk4 { dt: 1e-3 }, 0.9) });
+    let r = go(
+        body,
+        RunOptions {
+            sample: Some(0.01),
+            ..all(Integrator::Rk4 { dt: 1e-3 }, 0.9)
+        },
+    );
     let (m, f) = (r.trace("M").unwrap(), r.trace("F").unwrap());
     for (i, &t) in r.time.iter().enumerate() {
-        assert!((m[i] - t * t).abs() < 1e-12, "M at {t}: {} (tol 1e-12)", m[i]);
-        let want = if t <= 0.25 { 2.0 * t } else if t <= 0.5 { 0.5 - 4.0 * (t - 0.25) } else { -0.5 + (t - 0.5) };
-        assert!((f[i] - want).abs() < 1e-12, "F at {t}: {} vs {want} (tol 1e-12)", f[i]);
+        assert!(
+            (m[i] - t * t).abs() < 1e-12,
+            "M at {t}: {} (tol 1e-12)",
+            m[i]
+        );
+        let want = if t <= 0.25 {
+            2.0 * t
+        } else if t <= 0.5 {
+            0.5 - 4.0 * (t - 0.25)
+        } else {
+            -0.5 + (t - 0.5)
+        };
+        assert!(
+            (f[i] - want).abs() < 1e-12,
+            "F at {t}: {} vs {want} (tol 1e-12)",
+            f[i]
+        );
     }
 }
 
@@ -108,7 +169,13 @@ fn multiplier_and_function_generator() {
 fn hold_freezes_and_ic_resets() {
     // A ramp through OP 1 s, HOLD 1 s, OP 0.5 s, IC 0.5 s.
     let body = "elements:\n  - {id: R, kind: reference, value: -1}\n  - {id: P, kind: pot, setting: 0.5, input: R}\n  - {id: I, kind: integrator, ic: 0.1, inputs: [{from: P}]}\nrun:\n  modes: [{mode: op, duration: 1}, {mode: hold, duration: 1}, {mode: op, duration: 0.5}, {mode: ic, duration: 0.5}]\n";
-    let r = go(body, RunOptions { record: Record::All, ..RunOptions::default() });
+    let r = go(
+        body,
+        RunOptions {
+            record: Record::All,
+            ..RunOptions::default()
+        },
+    );
     let x = r.trace("I").unwrap();
     for (i, &t) in r.time.iter().enumerate() {
         let want = if t <= 1.0 + 1e-9 {
@@ -134,11 +201,25 @@ fn overload_latched_at_analytic_crossing() {
     let body = "elements:\n  - {id: X, kind: integrator, ic: 0.1, inputs: [{from: N}]}\n  - {id: N, kind: inverter, inputs: [{from: X}]}\n";
     let dt = 1e-3;
     let r = go(body, all(Integrator::Rk4 { dt }, 3.0));
-    let o = r.overloads.iter().find(|o| o.element == "X").expect("X overloads");
+    let o = r
+        .overloads
+        .iter()
+        .find(|o| o.element == "X")
+        .expect("X overloads");
     let want = 10f64.ln();
-    assert!((o.first_time - want).abs() < dt, "latched at {} vs ln 10 = {want} (tol one step {dt})", o.first_time);
+    assert!(
+        (o.first_time - want).abs() < dt,
+        "latched at {} vs ln 10 = {want} (tol one step {dt})",
+        o.first_time
+    );
     assert!((o.peak - 0.1 * 3f64.exp()).abs() < 1e-6, "peak {}", o.peak);
-    let halted = go(body, RunOptions { halt_on_overload: true, ..all(Integrator::Rk4 { dt }, 3.0) });
+    let halted = go(
+        body,
+        RunOptions {
+            halt_on_overload: true,
+            ..all(Integrator::Rk4 { dt }, 3.0)
+        },
+    );
     match &halted.stop {
         StopReason::HaltedOnOverload { time, element } => {
             assert_eq!(element, "X");
@@ -164,12 +245,36 @@ fn runaway_is_a_non_finite_error_naming_the_element() {
     // x' = 10·x·x blows up in finite time; the run must stop with an error, not NaN traces.
     let body = "elements:\n  - {id: X, kind: integrator, ic: 0.5, inputs: [{from: N, gain: 10}]}\n  - {id: M, kind: multiplier, inputs: [{from: X}, {from: X}]}\n  - {id: N, kind: inverter, inputs: [{from: M}]}\n";
     let (n, p) = build(body);
-    for integ in [Integrator::Rk4 { dt: 1e-2 }, Integrator::Dopri5 { rtol: 1e-6, atol: 1e-9 }] {
-        let e = run(&n, &p, &RunOptions { integrator: Some(integ), until: Some(5.0), ..RunOptions::default() }).unwrap_err();
+    for integ in [
+        Integrator::Rk4 { dt: 1e-2 },
+        Integrator::Dopri5 {
+            rtol: 1e-6,
+            atol: 1e-9,
+        },
+    ] {
+        let e = run(
+            &n,
+            &p,
+            &RunOptions {
+                integrator: Some(integ),
+                until: Some(5.0),
+                ..RunOptions::default()
+            },
+        )
+        .unwrap_err();
         let s = e.to_string();
-        assert!(matches!(e, crate::RunError::NonFinite { .. } | crate::RunError::Solver { .. }), "{s}");
+        assert!(
+            matches!(
+                e,
+                crate::RunError::NonFinite { .. } | crate::RunError::Solver { .. }
+            ),
+            "{s}"
+        );
         assert!(s.contains('X') || s.contains('M') || s.contains('N'), "{s}");
-        assert!(s.contains("t = 0.2"), "x = 0.5/(1 − 5t) blows up at t = 0.2: {s}");
+        assert!(
+            s.contains("t = 0.2"),
+            "x = 0.5/(1 − 5t) blows up at t = 0.2: {s}"
+        );
     }
 }
 
@@ -178,7 +283,10 @@ fn noise_is_reproducible_and_has_the_right_intensity() {
     // X = −∫ n dt is a Wiener process of variance q·t. One long run: the increments over
     // 0.1 s are independent with variance q·0.1; 1000 of them give a 5σ bound of ±22 %.
     let body = "elements:\n  - {id: W, kind: noise, intensity: 0.004, seed: 9}\n  - {id: X, kind: integrator, inputs: [{from: W}]}\nrun: {noise_clock: 0.01, dt: 0.01}\n";
-    let opts = RunOptions { sample: Some(0.1), ..all(Integrator::Rk4 { dt: 0.01 }, 100.0) };
+    let opts = RunOptions {
+        sample: Some(0.1),
+        ..all(Integrator::Rk4 { dt: 0.01 }, 100.0)
+    };
     let a = go(body, opts.clone());
     let b = go(body, opts);
     assert_eq!(a.trace("X"), b.trace("X"), "same seed, same run");
@@ -186,12 +294,30 @@ fn noise_is_reproducible_and_has_the_right_intensity() {
     let incs: Vec<f64> = x.windows(2).map(|w| w[1] - w[0]).collect();
     let var = incs.iter().map(|d| d * d).sum::<f64>() / incs.len() as f64;
     let want = 0.004 * 0.1;
-    assert!((var / want - 1.0).abs() < 0.22, "increment variance {var:e} vs q·Δt = {want:e} (5σ ≈ 22 %)");
+    assert!(
+        (var / want - 1.0).abs() < 0.22,
+        "increment variance {var:e} vs q·Δt = {want:e} (5σ ≈ 22 %)"
+    );
     // And the same noise under dopri5: the value is held per clock tick, so the integral agrees.
-    let c = go(body, RunOptions { sample: Some(0.1), ..all(Integrator::Dopri5 { rtol: 1e-10, atol: 1e-12 }, 100.0) });
+    let c = go(
+        body,
+        RunOptions {
+            sample: Some(0.1),
+            ..all(
+                Integrator::Dopri5 {
+                    rtol: 1e-10,
+                    atol: 1e-12,
+                },
+                100.0,
+            )
+        },
+    );
     let xc = c.trace("X").unwrap();
     for i in 0..x.len() {
-        assert!((x[i] - xc[i]).abs() < 1e-9, "rk4 and dopri5 integrate the same held noise");
+        assert!(
+            (x[i] - xc[i]).abs() < 1e-9,
+            "rk4 and dopri5 integrate the same held noise"
+        );
     }
 }
 
@@ -211,22 +337,41 @@ fn random_patch() -> impl Strategy<Value = Vec<String>> {
         let mut computed: Vec<String> = vec!["R".into()];
         for k in 0..n_alg {
             let id = format!("E{k}");
-            let pool: Vec<String> = computed.iter().cloned().chain((0..n_int).map(|i| format!("I{i}"))).collect();
+            let pool: Vec<String> = computed
+                .iter()
+                .cloned()
+                .chain((0..n_int).map(|i| format!("I{i}")))
+                .collect();
             if next(2) == 0 {
                 let src = &pool[next(pool.len())];
-                lines.push(format!("  - {{id: {id}, kind: pot, setting: 0.{}, input: {src}}}", next(9) + 1));
+                lines.push(format!(
+                    "  - {{id: {id}, kind: pot, setting: 0.{}, input: {src}}}",
+                    next(9) + 1
+                ));
             } else {
                 let n_in = 1 + next(3);
                 let ins: Vec<String> = (0..n_in)
-                    .map(|_| format!("{{from: {}, gain: {}}}", pool[next(pool.len())], gains[next(3)]))
+                    .map(|_| {
+                        format!(
+                            "{{from: {}, gain: {}}}",
+                            pool[next(pool.len())],
+                            gains[next(3)]
+                        )
+                    })
                     .collect();
-                lines.push(format!("  - {{id: {id}, kind: summer, inputs: [{}]}}", ins.join(", ")));
+                lines.push(format!(
+                    "  - {{id: {id}, kind: summer, inputs: [{}]}}",
+                    ins.join(", ")
+                ));
             }
             computed.push(id);
         }
         for i in 0..n_int {
             let src = &computed[1 + next(computed.len() - 1)];
-            lines.push(format!("  - {{id: I{i}, kind: integrator, ic: 0.0{}, inputs: [{{from: {src}}}]}}", next(9)));
+            lines.push(format!(
+                "  - {{id: I{i}, kind: integrator, ic: 0.0{}, inputs: [{{from: {src}}}]}}",
+                next(9)
+            ));
         }
         lines
     })
@@ -272,7 +417,11 @@ proptest! {
         for (slot, name) in &a.signals {
             let ta = &a.traces[*slot as usize];
             let tb = b.trace(name).unwrap();
-            prop_assert_eq!(ta.as_slice(), tb, "{} differs", name);
+            // Equal up to rounding: the folded linear form sums in column order,
+            // which follows the listing (1e-12 relative, against ~1e-16 rounding).
+            for (x, y) in ta.iter().zip(tb) {
+                prop_assert!((x - y).abs() <= 1e-12 * x.abs().max(1.0), "{}: {} vs {}", name, x, y);
+            }
         }
     }
 }
