@@ -31,7 +31,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             p.setting_printed,
             p.gain_printed,
             p.gain.unwrap_or(f64::NAN),
-            fit.fitted_setting.map_or("-".to_string(), |s| format!("{s:.5}")),
+            fit.fitted_setting
+                .map_or("-".to_string(), |s| format!("{s:.5}")),
             fit.normalized_residual,
             if fit.reproduced() { "ok " } else { "BAD" },
             rule_says.map_or("-".to_string(), |s| format!("{:.4}", s.setting)),
@@ -39,7 +40,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         );
     }
     for u in &fwd.unsettable {
-        println!("unsettable: pot {} needs gain {:.1}", u.number, u.needed_gain);
+        println!(
+            "unsettable: pot {} needs gain {:.1}",
+            u.number, u.needed_gain
+        );
     }
     Ok(())
 }

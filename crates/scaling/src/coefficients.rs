@@ -292,7 +292,9 @@ checks:
         let c: Coefficients = [("a0", 0.48), ("m2", 1e-3)].into_iter().collect();
         let m = Monomial::ratio(&["a0"], &["m2"]);
         assert!((c.eval(&m, "pot 14").unwrap() - 480.0).abs() < 1e-9);
-        let e = c.eval(&Monomial::ratio(&["a1"], &[]), "pot 18").unwrap_err();
+        let e = c
+            .eval(&Monomial::ratio(&["a1"], &[]), "pot 18")
+            .unwrap_err();
         assert!(e.to_string().contains("pot 18"));
     }
 }

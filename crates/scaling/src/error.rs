@@ -58,7 +58,9 @@ pub enum ScalingError {
     Underdetermined { symbols: Vec<String> },
 
     /// A time-scale factor must be a positive, finite number.
-    #[error("time scale factor {beta} must be positive and finite (machine seconds per problem second)")]
+    #[error(
+        "time scale factor {beta} must be positive and finite (machine seconds per problem second)"
+    )]
     BadTimeScale { beta: f64 },
 
     /// A gain rule must offer at least one positive, finite gain, and its
@@ -94,7 +96,9 @@ pub enum SheetProblem {
     #[error("pot {pot}: printed gain {printed:?} is not a number")]
     UnparsableGain { pot: u32, printed: String },
 
-    #[error("pot {pot}: gain {used:?} differs from the printed {printed:?} and no gain_reason says why")]
+    #[error(
+        "pot {pot}: gain {used:?} differs from the printed {printed:?} and no gain_reason says why"
+    )]
     GainWithoutReason {
         pot: u32,
         printed: String,
@@ -141,6 +145,13 @@ pub enum SheetProblem {
 
     #[error("`{symbol}`: {value} is not finite")]
     NotFinite { symbol: String, value: f64 },
+}
+
+/// A string that is not a number the way the report prints numbers.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{text:?} is not a number as the report prints them")]
+pub struct NotANumber {
+    pub text: String,
 }
 
 /// `file:line:column`, or just `file` when the position is unknown (0).

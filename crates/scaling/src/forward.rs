@@ -252,13 +252,9 @@ pots:
 
     fn fixtures() -> (PotSheet, MaxValues, Coefficients) {
         let sheet = PotSheet::from_yaml_str(SHEET, "f.yaml").unwrap();
-        let max = MaxValues::from_pairs(&[
-            ("phi", 0.01),
-            ("Ydd", 0.2),
-            ("beta", 0.02),
-            ("phidd", 0.01),
-        ])
-        .unwrap();
+        let max =
+            MaxValues::from_pairs(&[("phi", 0.01), ("Ydd", 0.2), ("beta", 0.02), ("phidd", 0.01)])
+                .unwrap();
         let c: Coefficients = [("g", 21.12), ("FsXE_over_I", 1.214), ("X_A", 0.0)]
             .into_iter()
             .collect();
@@ -310,7 +306,10 @@ pots:
         let c: Coefficients = [("g", 21.0)].into_iter().collect();
         let e = forward(&sheet, &c, &max, &GainRule::default()).unwrap_err();
         let msg = e.to_string();
-        assert!(msg.contains("FsXE_over_I") && msg.contains("pot 9 (f.yaml:14)"), "{msg}");
+        assert!(
+            msg.contains("FsXE_over_I") && msg.contains("pot 9 (f.yaml:14)"),
+            "{msg}"
+        );
     }
 
     #[test]

@@ -98,7 +98,10 @@ impl GainRule {
         if let Some(g) = gain {
             if !self.gains.contains(&g) {
                 return Err(ScalingError::BadGainRule {
-                    reason: format!("time-scale gain {g} is not among the offered {:?}", self.gains),
+                    reason: format!(
+                        "time-scale gain {g} is not among the offered {:?}",
+                        self.gains
+                    ),
                 });
             }
         }

@@ -33,8 +33,10 @@ pub mod reverse;
 mod sheet_io;
 pub mod time_scale;
 
-pub use coefficients::{CoefficientEntry, CoefficientSheet, Coefficients, CrossCheck, DerivedEntry};
-pub use error::{ScalingError, SheetProblem};
+pub use coefficients::{
+    CoefficientEntry, CoefficientSheet, Coefficients, CrossCheck, DerivedEntry,
+};
+pub use error::{NotANumber, ScalingError, SheetProblem};
 pub use forward::{
     forward, forward_on_sheet_gains, forward_pot, forward_pot_on_gain, pot_value, ForwardResult,
     PotSetting, Unsettable,

@@ -301,7 +301,10 @@ pub const NICE_MANTISSAS: [f64; 6] = [1.0, 2.0, 2.5, 4.0, 5.0, 8.0];
 /// The smallest `m × 10^k` with `m` in [`NICE_MANTISSAS`] that is at least
 /// `x` (x > 0). Rounding up keeps the amplifier at or below the target peak.
 pub fn round_up_nice(x: f64) -> f64 {
-    assert!(x.is_finite() && x > 0.0, "round_up_nice needs x > 0, got {x}");
+    assert!(
+        x.is_finite() && x > 0.0,
+        "round_up_nice needs x > 0, got {x}"
+    );
     let k = x.log10().floor() as i32;
     // A relative slack keeps a value like 2.0000000001 (float noise from
     // old × peak / target) at 2 instead of pushing it to 2.5.
@@ -405,7 +408,10 @@ implied:
 
     #[test]
     fn silent_correction_is_refused_with_its_line() {
-        let bad = SHEET.replace("reading: corrected\n    reason: because", "reading: as_printed");
+        let bad = SHEET.replace(
+            "reading: corrected\n    reason: because",
+            "reading: as_printed",
+        );
         let e = MaxValues::from_yaml_str(&bad, "t.yaml").unwrap_err();
         assert!(matches!(
             e.sheet_problem(),
@@ -441,8 +447,13 @@ implied:
     #[test]
     fn ratio_names_unknown_symbols() {
         let mv = MaxValues::from_pairs(&[("x", 2.0), ("y", 8.0)]).unwrap();
-        assert_eq!(mv.ratio(&Monomial::ratio(&["x"], &["y"]), "t").unwrap(), 0.25);
-        let e = mv.ratio(&Monomial::ratio(&["q"], &[]), "pot 9").unwrap_err();
+        assert_eq!(
+            mv.ratio(&Monomial::ratio(&["x"], &["y"]), "t").unwrap(),
+            0.25
+        );
+        let e = mv
+            .ratio(&Monomial::ratio(&["q"], &[]), "pot 9")
+            .unwrap_err();
         assert!(e.to_string().contains("pot 9"));
         assert!(MaxValues::from_pairs(&[("x", 0.0)]).is_err());
     }
@@ -466,7 +477,10 @@ implied:
         ];
         for (x, want) in cases {
             let got = round_up_nice(x);
-            assert!((got - want).abs() <= 1e-12 * want, "{x} -> {got}, want {want}");
+            assert!(
+                (got - want).abs() <= 1e-12 * want,
+                "{x} -> {got}, want {want}"
+            );
         }
     }
 

@@ -164,7 +164,10 @@ mod tests {
 
     #[test]
     fn display_is_readable() {
-        assert_eq!(Monomial::ratio(&["phi"], &["betadd"]).to_string(), "phi/betadd");
+        assert_eq!(
+            Monomial::ratio(&["phi"], &["betadd"]).to_string(),
+            "phi/betadd"
+        );
         assert_eq!(Monomial::unity().to_string(), "1");
         let m = Monomial {
             factor: 2.0,

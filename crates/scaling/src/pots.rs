@@ -12,7 +12,7 @@ use std::path::Path;
 use serde::Deserialize;
 use serde_saphyr::Spanned;
 
-use crate::error::{ScalingError, SheetProblem};
+use crate::error::{NotANumber, ScalingError, SheetProblem};
 use crate::monomial::Monomial;
 use crate::sheet_io;
 
@@ -28,9 +28,12 @@ pub struct PrintedNumber {
 impl PrintedNumber {
     /// Parse a setting as the OCR gives it (`". 626"`, `"-0. 304"`, `""`).
     /// `Ok(None)` for blank.
-    pub fn parse(printed: &str) -> Result<Option<Self>, ()> {
-        Ok(sheet_io::parse_printed_number(printed)?
-            .map(|(value, decimals)| PrintedNumber { value, decimals }))
+    pub fn parse(printed: &str) -> Result<Option<Self>, NotANumber> {
+        sheet_io::parse_printed_number(printed)
+            .map(|o| o.map(|(value, decimals)| PrintedNumber { value, decimals }))
+            .map_err(|()| NotANumber {
+                text: printed.to_string(),
+            })
     }
 
     /// A number printed with `decimals` decimals, as an operator would write
@@ -329,7 +332,7 @@ fn check_pot(file: &str, r: RawPot) -> Result<Pot, ScalingError> {
     let pot = r.number.value;
     let at = |problem| sheet_io::problem_at(file, &r.number, problem);
 
-    let printed = PrintedNumber::parse(&r.setting_printed).map_err(|()| {
+    let printed = PrintedNumber::parse(&r.setting_printed).map_err(|_| {
         at(SheetProblem::UnparsableSetting {
             pot,
             printed: r.setting_printed.clone(),

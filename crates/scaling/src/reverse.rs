@@ -85,10 +85,17 @@ struct Row {
     sigma: f64,
 }
 
+/// A row before its symbols are numbered.
+struct Pending {
+    exps: Vec<(String, i32)>,
+    y: f64,
+    sigma: f64,
+}
+
 /// Recover the coefficients from a sheet's `ok` pots.
 pub fn reverse(sheet: &PotSheet, max: &MaxValues) -> Result<Reverse, ScalingError> {
     let mut unknowns: BTreeMap<String, usize> = BTreeMap::new();
-    let mut pending: Vec<(Vec<(String, i32)>, f64, f64)> = Vec::new();
+    let mut pending: Vec<Pending> = Vec::new();
     let mut zero_pots: Vec<BTreeSet<String>> = Vec::new();
 
     for (pot, expr) in sheet.defined() {
@@ -121,18 +128,23 @@ pub fn reverse(sheet: &PotSheet, max: &MaxValues) -> Result<Reverse, ScalingErro
             let n = unknowns.len();
             unknowns.entry(sym.clone()).or_insert(n);
         }
-        pending.push((exps, target.ln(), sigma));
+        pending.push(Pending {
+            exps,
+            y: target.ln(),
+            sigma,
+        });
     }
 
     let rows: Vec<Row> = pending
         .into_iter()
-        .map(|(exps, y, sigma)| Row {
-            terms: exps
+        .map(|p| Row {
+            terms: p
+                .exps
                 .iter()
                 .map(|(s, e)| (unknowns[s], f64::from(*e)))
                 .collect(),
-            y,
-            sigma,
+            y: p.y,
+            sigma: p.sigma,
         })
         .collect();
     let names: Vec<String> = {
@@ -270,23 +282,28 @@ fn weighted_least_squares(rows: &[Row], n: usize, u: &[f64]) -> Result<Vec<f64>,
             a[i][n] += w * ei * r.y;
         }
     }
-    let scale = (0..n).map(|i| a[i][i].abs()).fold(0.0, f64::max);
+    // Each column is judged against its own size. Lawson's weights and the
+    // printed precisions spread the rows over many decades, so a global
+    // threshold would call a lightly weighted, exactly determined
+    // coefficient "dependent".
+    let col_scale: Vec<f64> = (0..n).map(|i| a[i][i].abs()).collect();
     let mut dependent = Vec::new();
     let mut pivot_row_of = vec![usize::MAX; n];
     let mut next = 0;
     for col in 0..n {
         let best = (next..n).max_by(|&p, &q| a[p][col].abs().total_cmp(&a[q][col].abs()));
-        let Some(p) = best.filter(|&p| a[p][col].abs() > 1e-11 * scale) else {
+        let Some(p) = best.filter(|&p| a[p][col].abs() > 1e-10 * col_scale[col]) else {
             dependent.push(col);
             continue;
         };
         a.swap(next, p);
-        let pivot = a[next][col];
-        for r in 0..n {
-            if r != next && a[r][col] != 0.0 {
-                let f = a[r][col] / pivot;
-                for c in col..=n {
-                    a[r][c] -= f * a[next][c];
+        let pivot_row = a[next].clone();
+        let pivot = pivot_row[col];
+        for (r, row) in a.iter_mut().enumerate() {
+            if r != next && row[col] != 0.0 {
+                let f = row[col] / pivot;
+                for (x, p) in row[col..].iter_mut().zip(&pivot_row[col..]) {
+                    *x -= f * p;
                 }
             }
         }
@@ -308,14 +325,7 @@ fn weighted_least_squares(rows: &[Row], n: usize, u: &[f64]) -> Result<Vec<f64>,
 mod tests {
     use super::*;
 
-    fn pot(
-        number: u32,
-        setting: &str,
-        gain: u32,
-        coef: &str,
-        ratio: &str,
-        status: &str,
-    ) -> String {
+    fn pot(number: u32, setting: &str, gain: u32, coef: &str, ratio: &str, status: &str) -> String {
         format!(
             "  - number: {number}\n    setting_printed: \"{setting}\"\n    setting: {setting}\n    \
              gain_printed: \"{gain}\"\n    gain: {gain}\n    definition_printed: ''\n    \
@@ -346,7 +356,14 @@ mod tests {
 
     #[test]
     fn single_pot_coefficients_are_exact() {
-        let s = sheet(&[pot(1, "0.264", 4, "{ num: [g] }", "{ num: [phi], den: [Ydd] }", "ok")]);
+        let s = sheet(&[pot(
+            1,
+            "0.264",
+            4,
+            "{ num: [g] }",
+            "{ num: [phi], den: [Ydd] }",
+            "ok",
+        )]);
         let r = reverse(&s, &max()).unwrap();
         assert!((r.coefficients.get("g").unwrap() - 21.12).abs() < 1e-9);
         assert!(r.failures().is_empty());
@@ -359,9 +376,30 @@ mod tests {
         // pots 24 and 30 it is 21.065. Both prints hold for g in about
         // [21.08, 21.13], and the fit must find a point there.
         let s = sheet(&[
-            pot(1, "0.264", 4, "{ num: [g] }", "{ num: [phi], den: [Ydd] }", "ok"),
-            pot(24, "0.338", 4, "{ num: [w, w] }", "{ num: [Ydd], den: [A1dd] }", "ok"),
-            pot(30, "0.356", 4, "{ num: [w, w, g] }", "{ num: [phi], den: [A1dd] }", "ok"),
+            pot(
+                1,
+                "0.264",
+                4,
+                "{ num: [g] }",
+                "{ num: [phi], den: [Ydd] }",
+                "ok",
+            ),
+            pot(
+                24,
+                "0.338",
+                4,
+                "{ num: [w, w] }",
+                "{ num: [Ydd], den: [A1dd] }",
+                "ok",
+            ),
+            pot(
+                30,
+                "0.356",
+                4,
+                "{ num: [w, w, g] }",
+                "{ num: [phi], den: [A1dd] }",
+                "ok",
+            ),
         ]);
         let r = reverse(&s, &max()).unwrap();
         assert!(r.failures().is_empty(), "{:?}", r.fits);
@@ -374,15 +412,43 @@ mod tests {
         // Two pots for the same 1/V, 2.3 % apart, far outside 0.05 %.
         let m = MaxValues::from_pairs(&[("Yd", 0.5), ("alpha", 0.2), ("Vw", 100.0)]).unwrap();
         let s = sheet(&[
-            pot(21, "0.00475", 1, "{ den: [V] }", "{ num: [Yd], den: [alpha] }", "ok"),
-            pot(22, "0.929", 1, "{ den: [V] }", "{ num: [Vw], den: [alpha] }", "ok"),
+            pot(
+                21,
+                "0.00475",
+                1,
+                "{ den: [V] }",
+                "{ num: [Yd], den: [alpha] }",
+                "ok",
+            ),
+            pot(
+                22,
+                "0.929",
+                1,
+                "{ den: [V] }",
+                "{ num: [Vw], den: [alpha] }",
+                "ok",
+            ),
         ]);
         let r = reverse(&s, &m).unwrap();
         assert!(!r.failures().is_empty());
         // Marked inconsistent, pot 22 is left out and pot 21 wins.
         let s = sheet(&[
-            pot(21, "0.00475", 1, "{ den: [V] }", "{ num: [Yd], den: [alpha] }", "ok"),
-            pot(22, "0.929", 1, "{ den: [V] }", "{ num: [Vw], den: [alpha] }", "inconsistent"),
+            pot(
+                21,
+                "0.00475",
+                1,
+                "{ den: [V] }",
+                "{ num: [Yd], den: [alpha] }",
+                "ok",
+            ),
+            pot(
+                22,
+                "0.929",
+                1,
+                "{ den: [V] }",
+                "{ num: [Vw], den: [alpha] }",
+                "inconsistent",
+            ),
         ]);
         let r = reverse(&s, &m).unwrap();
         assert!(r.failures().is_empty());
@@ -395,8 +461,22 @@ mod tests {
     #[test]
     fn zero_pot_sets_its_free_coefficient_to_zero() {
         let s = sheet(&[
-            pot(24, "0.338", 4, "{ num: [w, w] }", "{ num: [Ydd], den: [A1dd] }", "ok"),
-            pot(29, "0", 1, "{ num: [w, w, X_A] }", "{ num: [phidd], den: [A1dd] }", "ok"),
+            pot(
+                24,
+                "0.338",
+                4,
+                "{ num: [w, w] }",
+                "{ num: [Ydd], den: [A1dd] }",
+                "ok",
+            ),
+            pot(
+                29,
+                "0",
+                1,
+                "{ num: [w, w, X_A] }",
+                "{ num: [phidd], den: [A1dd] }",
+                "ok",
+            ),
         ]);
         let r = reverse(&s, &max()).unwrap();
         assert_eq!(r.coefficients.get("X_A"), Some(0.0));
@@ -406,7 +486,14 @@ mod tests {
     #[test]
     fn underdetermined_symbols_are_named() {
         // a and b only ever appear as the product a*b.
-        let s = sheet(&[pot(1, "0.264", 4, "{ num: [a, b] }", "{ num: [phi], den: [Ydd] }", "ok")]);
+        let s = sheet(&[pot(
+            1,
+            "0.264",
+            4,
+            "{ num: [a, b] }",
+            "{ num: [phi], den: [Ydd] }",
+            "ok",
+        )]);
         match reverse(&s, &max()) {
             Err(ScalingError::Underdetermined { symbols }) => {
                 assert_eq!(symbols.len(), 1);
@@ -417,8 +504,39 @@ mod tests {
     }
 
     #[test]
+    fn lawson_finds_the_feasible_point_least_squares_misses() {
+        // x = 0 +/- 0.1 and x = 2.05 +/- 2: feasible for x in [0.05, 0.1].
+        // Least squares, dominated by the tight row, lands near 0.005 and
+        // violates the loose one; the minimax iteration must get inside both.
+        let rows = vec![
+            Row {
+                terms: vec![(0, 1.0)],
+                y: 0.0,
+                sigma: 0.1,
+            },
+            Row {
+                terms: vec![(0, 1.0)],
+                y: 2.05,
+                sigma: 2.0,
+            },
+        ];
+        let ls = weighted_least_squares(&rows, 1, &[1.0, 1.0]).unwrap();
+        assert!(worst(&rows, &ls) > 1.0);
+        let x = solve_minimax(&rows, 1).unwrap();
+        assert!(worst(&rows, &x) <= 1.0, "x = {x:?}");
+        assert!((0.05..=0.1).contains(&x[0]), "x = {x:?}");
+    }
+
+    #[test]
     fn unknown_max_values_are_errors() {
-        let s = sheet(&[pot(1, "0.264", 4, "{ num: [g] }", "{ num: [nope], den: [Ydd] }", "ok")]);
+        let s = sheet(&[pot(
+            1,
+            "0.264",
+            4,
+            "{ num: [g] }",
+            "{ num: [nope], den: [Ydd] }",
+            "ok",
+        )]);
         assert!(matches!(
             reverse(&s, &max()),
             Err(ScalingError::UnknownMaxValue { .. })

@@ -100,7 +100,11 @@ fn max_value_readings() {
     // Every correction says why.
     for e in max.iter() {
         if e.reading != Reading::AsPrinted {
-            assert!(e.reason.as_deref().is_some_and(|r| r.len() > 20), "{}", e.symbol);
+            assert!(
+                e.reason.as_deref().is_some_and(|r| r.len() > 20),
+                "{}",
+                e.symbol
+            );
         }
     }
 }
@@ -118,7 +122,12 @@ fn time_scale_pots_confirm_setting_times_gain() {
         let ratio = max.ratio(&e.ratio, "test").unwrap();
         let want = e.coefficient.factor * ratio / p.gain.unwrap();
         let printed = p.setting.unwrap();
-        assert!(printed.reproduces(want), "pot {}: {want} vs {}", p.number, p.setting_printed);
+        assert!(
+            printed.reproduces(want),
+            "pot {}: {want} vs {}",
+            p.number,
+            p.setting_printed
+        );
         seen.push(p.number);
     }
     assert_eq!(seen, vec![6, 11, 12, 39, 40, 49, 50]);
@@ -154,7 +163,12 @@ fn reverse_pass_reproduces_every_ok_pot() {
     let (max, pots, _) = sheets();
     let rev = reverse(&pots, &max).unwrap();
     assert!(rev.failures().is_empty(), "failures: {:?}", rev.failures());
-    let used: Vec<u32> = rev.fits.iter().filter(|f| f.used).map(|f| f.number).collect();
+    let used: Vec<u32> = rev
+        .fits
+        .iter()
+        .filter(|f| f.used)
+        .map(|f| f.number)
+        .collect();
     assert_eq!(used.len(), 33);
     // The documented inconsistent pots are exactly those that do not reproduce.
     let bad: BTreeSet<u32> = rev
@@ -169,7 +183,10 @@ fn reverse_pass_reproduces_every_ok_pot() {
         let f = rev.fit(*n).unwrap();
         assert!(!f.used, "pot {n} must be left out ({why})");
         let fitted = f.fitted_setting.unwrap();
-        assert!((fitted - expected).abs() <= 0.0006, "pot {n}: {fitted} vs {expected}");
+        assert!(
+            (fitted - expected).abs() <= 0.0006,
+            "pot {n}: {fitted} vs {expected}"
+        );
         let p = pots.pot(*n).unwrap();
         assert_eq!(p.status, PotStatus::Inconsistent);
         assert_eq!(p.expected_setting, Some(*expected));
@@ -216,7 +233,12 @@ fn coefficient_sheet_reproduces_the_pot_table_on_its_gains() {
                     value: p.expected_setting.unwrap(),
                     decimals: printed.decimals,
                 };
-                assert!(want.reproduces(s.setting), "pot {}: {}", p.number, s.setting);
+                assert!(
+                    want.reproduces(s.setting),
+                    "pot {}: {}",
+                    p.number,
+                    s.setting
+                );
                 assert!(!printed.reproduces(s.setting), "pot {}", p.number);
             }
             PotStatus::Blank => unreachable!(),
@@ -247,39 +269,67 @@ fn round_trip_with_the_gain_rule() {
 
         // Gains: the rule against what is printed.
         if gain_garbled.contains(&n) {
-            assert_ne!(printed_gain, Some(used_gain), "pot {n} gain is documented as garbled/blank");
+            assert_ne!(
+                printed_gain,
+                Some(used_gain),
+                "pot {n} gain is documented as garbled/blank"
+            );
             assert!(p.gain_reason.is_some());
-            assert_eq!(s.gain, used_gain, "pot {n}: the rule agrees with the gain used");
+            assert_eq!(
+                s.gain, used_gain,
+                "pot {n}: the rule agrees with the gain used"
+            );
         } else if s.gain != printed_gain.unwrap() {
             gain_mismatches.insert(n);
         }
 
         // Settings: on the gain the patch used, every ok pot reproduces.
-        let on_used = forward_pot_on_gain(p, e, &pots.file, &rev.coefficients, &max, &rule, used_gain)
-            .unwrap()
-            .unwrap();
+        let on_used =
+            forward_pot_on_gain(p, e, &pots.file, &rev.coefficients, &max, &rule, used_gain)
+                .unwrap()
+                .unwrap();
         if setting_exc.contains(&n) {
             assert!(!printed.reproduces(on_used.setting), "pot {n}");
             continue;
         }
-        assert!(printed.reproduces(on_used.setting), "pot {n}: {}", on_used.setting);
+        assert!(
+            printed.reproduces(on_used.setting),
+            "pot {n}: {}",
+            on_used.setting
+        );
         if gain_exc.contains(&n) {
             // The printed choice is one an operator may make.
             assert!(rule.admissible(s.value, used_gain), "pot {n}");
         } else {
             // Rule and print agree on gain, so the rule's setting is the print.
-            assert!(printed.reproduces(s.setting), "pot {n}: rule {} vs {}", s.setting, p.setting_printed);
+            assert!(
+                printed.reproduces(s.setting),
+                "pot {n}: rule {} vs {}",
+                s.setting,
+                p.setting_printed
+            );
         }
     }
-    assert_eq!(gain_mismatches, gain_exc, "gain exceptions are exactly the documented ones");
+    assert_eq!(
+        gain_mismatches, gain_exc,
+        "gain exceptions are exactly the documented ones"
+    );
 }
 
 #[test]
 fn stated_values_cross_check() {
     let (_, _, coef) = sheets();
     for c in &coef.checks {
-        let verdict = if c.agrees() { "consistent" } else { "inconsistent" };
-        assert_eq!(c.verdict, verdict, "{}: stated {} derived {}", c.quantity, c.stated, c.derived);
+        let verdict = if c.agrees() {
+            "consistent"
+        } else {
+            "inconsistent"
+        };
+        assert_eq!(
+            c.verdict, verdict,
+            "{}: stated {} derived {}",
+            c.quantity, c.stated, c.derived
+        );
     }
     let get = |q: &str| coef.checks.iter().find(|c| c.quantity == q).unwrap();
     assert!(get("a0").agrees());
@@ -298,14 +348,25 @@ fn derived_quantities_follow_from_the_coefficients() {
     let d = |s: &str| coef.derived(s).unwrap().value;
     let pi = std::f64::consts::PI;
     let close = |name: &str, got: f64, want: f64| {
-        assert!(((got - want) / want).abs() < 5e-4, "{name}: sheet {got} vs computed {want}");
+        assert!(
+            ((got - want) / want).abs() < 5e-4,
+            "{name}: sheet {got} vs computed {want}"
+        );
     };
     close("inv_m2", d("inv_m2"), 1.0 / v("m2"));
     close("m1_over_m2", d("m1_over_m2"), v("m1") / v("m2"));
     close("a0_over_m2", d("a0_over_m2"), v("a0") / v("m2"));
     close("a1_over_m2", d("a1_over_m2"), v("a1") / v("m2"));
-    close("a0_Y1pg_over_m2", d("a0_Y1pg_over_m2"), v("a0") * v("Y1pg") / v("m2"));
-    close("a1_Y1pg_over_m2", d("a1_Y1pg_over_m2"), v("a1") * v("Y1pg") / v("m2"));
+    close(
+        "a0_Y1pg_over_m2",
+        d("a0_Y1pg_over_m2"),
+        v("a0") * v("Y1pg") / v("m2"),
+    );
+    close(
+        "a1_Y1pg_over_m2",
+        d("a1_Y1pg_over_m2"),
+        v("a1") * v("Y1pg") / v("m2"),
+    );
     close("g2_over_m2", d("g2_over_m2"), v("g2") / v("m2"));
     close("inv_V", d("inv_V"), 1.0 / v("V"));
     close("g_Y1pE", d("g_Y1pE"), v("g") * v("Y1pE"));
@@ -313,7 +374,11 @@ fn derived_quantities_follow_from_the_coefficients() {
     close("omega_B2", d("omega_B2"), v("omega_B").powi(2));
     close("omega_g", d("omega_g"), 1.0 / v("m2").sqrt());
     close("zeta_g", d("zeta_g"), v("m1") / (2.0 * v("m2").sqrt()));
-    close("load_relief_factor", d("load_relief_factor"), 1.0 - v("g2") * v("Fs_over_m"));
+    close(
+        "load_relief_factor",
+        d("load_relief_factor"),
+        1.0 - v("g2") * v("Fs_over_m"),
+    );
     close("f_A", d("f_A"), v("omega_A") / (2.0 * pi));
     close("f_B1", d("f_B1"), v("omega_B") / (2.0 * pi));
     // Weighting filter at the stated V = 525 m/s.
@@ -325,7 +390,11 @@ fn derived_quantities_follow_from_the_coefficients() {
         close(&format!("C1_{tag}"), d(&format!("C1_{tag}")), 2.0 / t);
         close(&format!("C2_{tag}"), d(&format!("C2_{tag}")), 1.0 / (t * t));
         close(&format!("C3_{tag}"), d(&format!("C3_{tag}")), k / (t * t));
-        close(&format!("C4_{tag}"), d(&format!("C4_{tag}")), 3f64.sqrt() * k / t);
+        close(
+            &format!("C4_{tag}"),
+            d(&format!("C4_{tag}")),
+            3f64.sqrt() * k / t,
+        );
     }
     close("ms_factor", d("ms_factor"), 0.314);
 }
