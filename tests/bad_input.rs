@@ -21,7 +21,10 @@ fn run_check(dir: &Path, name: &str, args: &[&str]) -> (i32, String, Duration) {
         .current_dir(dir)
         .output()
         .expect("run anacomp");
-    let code = out.status.code().expect("exited normally, not by a signal (a panic aborts with 101)");
+    let code = out
+        .status
+        .code()
+        .expect("exited normally, not by a signal (a panic aborts with 101)");
     let text = format!(
         "exit: {code}\n--- stderr\n{}--- stdout\n{}",
         String::from_utf8_lossy(&out.stderr),
@@ -46,8 +49,15 @@ fn catalogue_matches_golden_output() {
     for name in &names {
         let path = dir.join(name);
         let first = std::fs::read(&path).unwrap();
-        let first = String::from_utf8_lossy(&first).lines().next().unwrap_or("").to_string();
-        let args: Vec<&str> = first.strip_prefix("# args:").map(|a| a.split_whitespace().collect()).unwrap_or_default();
+        let first = String::from_utf8_lossy(&first)
+            .lines()
+            .next()
+            .unwrap_or("")
+            .to_string();
+        let args: Vec<&str> = first
+            .strip_prefix("# args:")
+            .map(|a| a.split_whitespace().collect())
+            .unwrap_or_default();
         let (code, got, took) = run_check(&dir, name, &args);
         assert!(code != 101, "{name}: anacomp panicked:\n{got}");
         assert!(took < Duration::from_secs(10), "{name}: took {took:?}");
@@ -56,13 +66,22 @@ fn catalogue_matches_golden_output() {
             std::fs::write(&expected_path, &got).unwrap();
             continue;
         }
-        let want = std::fs::read_to_string(&expected_path)
-            .unwrap_or_else(|_| panic!("{name}: no golden file {}; run with ANACOMP_BLESS=1", expected_path.display()));
+        let want = std::fs::read_to_string(&expected_path).unwrap_or_else(|_| {
+            panic!(
+                "{name}: no golden file {}; run with ANACOMP_BLESS=1",
+                expected_path.display()
+            )
+        });
         if got != want {
             failures.push(format!("== {name}\n--- expected\n{want}\n--- got\n{got}"));
         }
     }
-    assert!(failures.is_empty(), "{} case(s) differ:\n{}", failures.len(), failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "{} case(s) differ:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
 }
 
 #[test]
@@ -79,7 +98,10 @@ fn every_error_case_names_file_line_and_column() {
         }
         let yaml = p.with_extension("yaml");
         let name = yaml.file_name().unwrap().to_string_lossy().into_owned();
-        assert!(text.contains(&format!("--> {name}:")), "{name}: no file:line:col in\n{text}");
+        assert!(
+            text.contains(&format!("--> {name}:")),
+            "{name}: no file:line:col in\n{text}"
+        );
         assert!(text.contains("= hint:"), "{name}: no hint in\n{text}");
     }
 }
@@ -103,5 +125,8 @@ fn oversized_file_is_refused_before_parsing() {
 fn missing_file_is_a_clear_error() {
     let (code, text, _) = run_check(&catalogue(), "no-such-patch.yaml", &[]);
     assert_eq!(code, 2, "{text}");
-    assert!(text.contains("cannot read patch file no-such-patch.yaml"), "{text}");
+    assert!(
+        text.contains("cannot read patch file no-such-patch.yaml"),
+        "{text}"
+    );
 }

@@ -9,44 +9,89 @@ fn root() -> PathBuf {
 }
 
 fn anacomp(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_anacomp")).args(args).current_dir(root()).output().expect("run anacomp")
+    Command::new(env!("CARGO_BIN_EXE_anacomp"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("run anacomp")
 }
 
 fn text(o: &Output) -> String {
-    format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr))
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
 }
 
 #[test]
 fn run_writes_csv_and_png_and_a_summary() {
     let out = tempfile::tempdir().unwrap();
-    let o = anacomp(&["run", "patchboards/damped-oscillator.yaml", "--out", out.path().to_str().unwrap()]);
+    let o = anacomp(&[
+        "run",
+        "patchboards/damped-oscillator.yaml",
+        "--out",
+        out.path().to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", text(&o));
     let s = text(&o);
     assert!(s.contains("stop: completed at t = 10 s"), "{s}");
     assert!(s.contains("overloads: none"), "{s}");
-    assert!(s.contains("A2         integrator      0.8000"), "peaks table lists A2 at its IC 0.8:\n{s}");
+    assert!(
+        s.contains("A2         integrator      0.8000"),
+        "peaks table lists A2 at its IC 0.8:\n{s}"
+    );
     let csv = std::fs::read_to_string(out.path().join("traces.csv")).unwrap();
     let mut lines = csv.lines();
     assert_eq!(lines.next(), Some("t,x,x'"));
     assert_eq!(csv.lines().count(), 1 + 1001, "t = 0, 0.01, …, 10");
     // x(t) of the damped oscillator, checked at t = 1 s against the closed form
     // x = e^{−ζωt}(x₀ cos ω_d t + (ζω x₀/ω_d) sin ω_d t), in physical units (m).
-    let row: Vec<f64> = csv.lines().nth(101).unwrap().split(',').map(|v| v.parse().unwrap()).collect();
+    let row: Vec<f64> = csv
+        .lines()
+        .nth(101)
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
     let (w, z, x0) = (2.0f64, 0.2f64, 0.8f64);
     let wd = w * (1.0 - z * z).sqrt();
     let t = row[0];
     let x = (-z * w * t).exp() * (x0 * (wd * t).cos() + z * w * x0 / wd * (wd * t).sin());
-    assert!((row[1] - x).abs() < 1e-9, "x(1) = {} vs {x} (RK4 dt 1e-3: tol 1e-9)", row[1]);
+    assert!(
+        (row[1] - x).abs() < 1e-9,
+        "x(1) = {} vs {x} (RK4 dt 1e-3: tol 1e-9)",
+        row[1]
+    );
     let png = std::fs::read(out.path().join("traces.png")).unwrap();
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
-    let leftovers: Vec<_> = std::fs::read_dir(out.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
-    assert_eq!(leftovers.len(), 2, "only the two outputs, no temporary files: {leftovers:?}");
+    let leftovers: Vec<_> = std::fs::read_dir(out.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(
+        leftovers.len(),
+        2,
+        "only the two outputs, no temporary files: {leftovers:?}"
+    );
 }
 
 #[test]
 fn json_summary_parses() {
     let out = tempfile::tempdir().unwrap();
-    let o = anacomp(&["run", "patchboards/damped-oscillator.yaml", "--json", "--until", "2", "--method", "dopri5", "--rtol", "1e-9", "--out", out.path().to_str().unwrap()]);
+    let o = anacomp(&[
+        "run",
+        "patchboards/damped-oscillator.yaml",
+        "--json",
+        "--until",
+        "2",
+        "--method",
+        "dopri5",
+        "--rtol",
+        "1e-9",
+        "--out",
+        out.path().to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", text(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("stdout is JSON");
     assert_eq!(v["stop"]["reason"], "completed");
@@ -65,15 +110,44 @@ fn halt_on_overload_exits_3_with_traces_up_to_the_halt() {
     )
     .unwrap();
     let out = dir.path().join("o");
-    let o = anacomp(&["run", patch.to_str().unwrap(), "--until", "5", "--halt-on-overload", "--out", out.to_str().unwrap()]);
+    let o = anacomp(&[
+        "run",
+        patch.to_str().unwrap(),
+        "--until",
+        "5",
+        "--halt-on-overload",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert_eq!(o.status.code(), Some(3), "{}", text(&o));
     let s = text(&o);
-    assert!(s.contains("HALTED on overload of X at t = 2.30"), "ln 10 = 2.3026:\n{s}");
+    assert!(
+        s.contains("HALTED on overload of X at t = 2.30"),
+        "ln 10 = 2.3026:\n{s}"
+    );
     let csv = std::fs::read_to_string(out.join("traces.csv")).unwrap();
-    let last_t: f64 = csv.lines().last().unwrap().split(',').next().unwrap().parse().unwrap();
-    assert!((last_t - 10f64.ln()).abs() < 2e-3, "the trace ends at the halt, {last_t}");
+    let last_t: f64 = csv
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(
+        (last_t - 10f64.ln()).abs() < 2e-3,
+        "the trace ends at the halt, {last_t}"
+    );
     // Without the halt the run completes and lists the overload.
-    let o = anacomp(&["run", patch.to_str().unwrap(), "--until", "3", "--out", out.to_str().unwrap()]);
+    let o = anacomp(&[
+        "run",
+        patch.to_str().unwrap(),
+        "--until",
+        "3",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert!(o.status.success());
     assert!(text(&o).contains("OVERLOADS"), "{}", text(&o));
 }
@@ -88,7 +162,16 @@ fn a_runaway_run_fails_without_leaving_outputs() {
     )
     .unwrap();
     let out = dir.path().join("o");
-    let o = anacomp(&["run", patch.to_str().unwrap(), "--until", "1", "--dt", "0.01", "--out", out.to_str().unwrap()]);
+    let o = anacomp(&[
+        "run",
+        patch.to_str().unwrap(),
+        "--until",
+        "1",
+        "--dt",
+        "0.01",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert_eq!(o.status.code(), Some(1), "{}", text(&o));
     let s = text(&o);
     assert!(s.contains("non-finite") && s.contains("t = 0.2"), "{s}");
@@ -99,8 +182,19 @@ fn a_runaway_run_fails_without_leaving_outputs() {
 fn bad_options_are_usage_errors() {
     let o = anacomp(&["run", "patchboards/damped-oscillator.yaml", "--dt=-1"]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(text(&o).contains("--dt must be a positive number"), "{}", text(&o));
-    let o = anacomp(&["run", "patchboards/damped-oscillator.yaml", "--method", "rk4", "--rtol", "1e-6"]);
+    assert!(
+        text(&o).contains("--dt must be a positive number"),
+        "{}",
+        text(&o)
+    );
+    let o = anacomp(&[
+        "run",
+        "patchboards/damped-oscillator.yaml",
+        "--method",
+        "rk4",
+        "--rtol",
+        "1e-6",
+    ]);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
     let o = anacomp(&["frobnicate"]);
     assert_eq!(o.status.code(), Some(2));
@@ -112,7 +206,10 @@ fn help_shows_an_example_for_each_command() {
         let o = anacomp(&[cmd, "--help"]);
         assert!(o.status.success());
         let s = text(&o);
-        assert!(s.contains("Example") && s.contains(&format!("anacomp {cmd} ")), "{cmd} --help:\n{s}");
+        assert!(
+            s.contains("Example") && s.contains(&format!("anacomp {cmd} ")),
+            "{cmd} --help:\n{s}"
+        );
     }
     let o = anacomp(&["--help"]);
     assert!(text(&o).contains("Examples:"));

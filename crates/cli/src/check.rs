@@ -9,7 +9,9 @@ use crate::common;
 
 /// Validate a patch file without running it.
 #[derive(Args)]
-#[command(after_help = "Example:\n  anacomp check patchboards/er1193-fig16.yaml\n\nExit status 0 when the patch is clean (warnings are printed but allowed), 2 with diagnostics otherwise.")]
+#[command(
+    after_help = "Example:\n  anacomp check patchboards/er1193-fig16.yaml\n\nExit status 0 when the patch is clean (warnings are printed but allowed), 2 with diagnostics otherwise."
+)]
 pub struct CheckArgs {
     /// The patch file (YAML).
     pub patch: PathBuf,
@@ -21,7 +23,14 @@ pub struct CheckArgs {
 pub fn main(a: CheckArgs) -> anyhow::Result<ExitCode> {
     let l = common::load(&a.patch, a.strict)?;
     common::print_warnings(&l);
-    common::compile(&l)?;
+    let prog = common::compile(&l)?;
+    // IC mode must settle: an IC input that depends on the integrators it sets
+    // is a wiring error the operator finds before pressing OP.
+    let mut ws = prog.new_workspace();
+    let mut y = vec![0.0; prog.n_states()];
+    if let Err(e) = prog.initial_state(&mut ws, &mut y) {
+        return Err(common::InputError(format!("error[ic-loop]: {}: {e}", a.patch.display())).into());
+    }
     let n = &l.net;
     let count = |k: &str| n.elements.iter().filter(|e| e.kind.name() == k).count();
     println!(

@@ -48,15 +48,21 @@ pub struct Loaded {
 pub fn load(path: &Path, strict: bool) -> anyhow::Result<Loaded> {
     let patch = anacomp_patch::load_file(path).map_err(|e| InputError(e.to_string()))?;
     match validate(&patch, ValidateOptions { strict }) {
-        Ok((net, warnings)) => Ok(Loaded { net, warnings, file: patch.source }),
+        Ok((net, warnings)) => Ok(Loaded {
+            net,
+            warnings,
+            file: patch.source,
+        }),
         Err(e) => Err(InputError(e.to_string()).into()),
     }
 }
 
 pub fn compile(l: &Loaded) -> anyhow::Result<Program> {
     Program::compile(&l.net).map_err(|e| {
-        let loc = l.net.loops.first().map(|lp| l.net.element(lp.cycle[0]).loc).unwrap_or_default();
+        let anacomp_program::CompileError::SingularLoop { element, .. } = &e;
+        let loc = l.net.find(element).map(|id| l.net.element(id).loc).unwrap_or_default();
         let d = Diagnostic::error("singular-loop", e.to_string(), loc)
+            .element(element.clone())
             .hint("change a pot or gain in the loop, or break it with an integrator");
         InputError(l.file.render(&d)).into()
     })

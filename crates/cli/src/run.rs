@@ -20,7 +20,9 @@ pub enum MethodArg {
 
 /// Run a patch through its modes and record its traces.
 #[derive(Args)]
-#[command(after_help = "Examples:\n  anacomp run patchboards/er1193-fig16.yaml --out out\n  anacomp run patch.yaml --until 20 --method dopri5 --rtol 1e-9 --json\n  anacomp run patch.yaml --halt-on-overload\n\nWrites DIR/traces.csv (column t, then one per recorder channel in physical units)\nand DIR/traces.png (the strip chart). Exit status 3 when halted on an overload.")]
+#[command(
+    after_help = "Examples:\n  anacomp run patchboards/er1193-fig16.yaml --out out\n  anacomp run patch.yaml --until 20 --method dopri5 --rtol 1e-9 --json\n  anacomp run patch.yaml --halt-on-overload\n\nWrites DIR/traces.csv (column t, then one per recorder channel in physical units)\nand DIR/traces.png (the strip chart). Exit status 3 when halted on an overload."
+)]
 pub struct RunArgs {
     /// The patch file (YAML).
     pub patch: PathBuf,
@@ -109,7 +111,8 @@ pub fn main(a: RunArgs) -> anyhow::Result<ExitCode> {
         other => anyhow::Error::from(other).context(format!("running {}", a.patch.display())),
     })?;
 
-    std::fs::create_dir_all(&a.out).with_context(|| format!("cannot create output directory {}", a.out.display()))?;
+    std::fs::create_dir_all(&a.out)
+        .with_context(|| format!("cannot create output directory {}", a.out.display()))?;
     let mut outputs = Vec::new();
     let csv = a.out.join("traces.csv");
     write_traces(net, &run, &csv, !a.no_png)?;
@@ -135,7 +138,11 @@ pub fn main(a: RunArgs) -> anyhow::Result<ExitCode> {
                 value: p.value,
                 percent_of_reference: 100.0 * p.peak,
                 time: p.time,
-                definition: e.provenance.definition.as_deref().or(e.provenance.equation.as_deref()),
+                definition: e
+                    .provenance
+                    .definition
+                    .as_deref()
+                    .or(e.provenance.equation.as_deref()),
             }
         })
         .collect();
@@ -148,7 +155,11 @@ pub fn main(a: RunArgs) -> anyhow::Result<ExitCode> {
             stats: &run.stats,
             overloads: &run.overloads,
             peaks,
-            warnings: l.warnings.iter().map(|w| format!("{}: {}", w.code, w.message)).collect(),
+            warnings: l
+                .warnings
+                .iter()
+                .map(|w| format!("{}: {}", w.code, w.message))
+                .collect(),
             outputs,
         };
         println!("{}", serde_json::to_string_pretty(&s)?);
@@ -163,17 +174,19 @@ pub fn main(a: RunArgs) -> anyhow::Result<ExitCode> {
 
 fn resolve_method(a: &RunArgs, net: &Netlist) -> anyhow::Result<Integrator> {
     let bad = |m: String| anyhow::Error::from(InputError(format!("error: {m}")));
-    for (name, v) in [("--dt", a.dt), ("--rtol", a.rtol), ("--atol", a.atol), ("--sample", a.sample)] {
+    for (name, v) in [
+        ("--dt", a.dt),
+        ("--rtol", a.rtol),
+        ("--atol", a.atol),
+        ("--sample", a.sample),
+    ] {
         if let Some(v) = v {
             if !(v > 0.0 && v.is_finite()) {
                 return Err(bad(format!("{name} must be a positive number, got {v}")));
             }
         }
     }
-    let (def_dt, def_rtol, def_atol) = match net.run.method {
-        Method::Rk4 { dt } => (dt, anacomp_netlist::RunConfig::DEFAULT_RTOL, anacomp_netlist::RunConfig::DEFAULT_ATOL),
-        Method::Dopri5 { rtol, atol } => (anacomp_netlist::RunConfig::DEFAULT_DT, rtol, atol),
-    };
+    let (def_dt, def_rtol, def_atol) = (net.run.dt, net.run.rtol, net.run.atol);
     let method = a.method.unwrap_or(match (net.run.method, a.dt, a.rtol) {
         (_, Some(_), _) => MethodArg::Rk4,
         (_, _, Some(_)) => MethodArg::Dopri5,
@@ -182,22 +195,32 @@ fn resolve_method(a: &RunArgs, net: &Netlist) -> anyhow::Result<Integrator> {
     });
     Ok(match method {
         MethodArg::Rk4 => {
-            if a.rtol.is_some() {
-                return Err(bad("--rtol applies to dopri5; rk4 takes --dt".into()));
+            if a.rtol.is_some() || a.atol.is_some() {
+                return Err(bad("--rtol and --atol apply to dopri5; rk4 takes --dt".into()));
             }
-            Integrator::Rk4 { dt: a.dt.unwrap_or(def_dt) }
+            Integrator::Rk4 {
+                dt: a.dt.unwrap_or(def_dt),
+            }
         }
         MethodArg::Dopri5 => {
             if a.dt.is_some() {
-                return Err(bad("--dt applies to rk4; dopri5 takes --rtol and --atol".into()));
+                return Err(bad(
+                    "--dt applies to rk4; dopri5 takes --rtol and --atol".into()
+                ));
             }
-            Integrator::Dopri5 { rtol: a.rtol.unwrap_or(def_rtol), atol: a.atol.unwrap_or(def_atol) }
+            Integrator::Dopri5 {
+                rtol: a.rtol.unwrap_or(def_rtol),
+                atol: a.atol.unwrap_or(def_atol),
+            }
         }
     })
 }
 
 fn amplifier_slots(net: &Netlist) -> Vec<u32> {
-    net.ids().filter(|&id| net.element(id).kind.is_amplifier()).map(|id| id.0).collect()
+    net.ids()
+        .filter(|&id| net.element(id).kind.is_amplifier())
+        .map(|id| id.0)
+        .collect()
 }
 
 /// Columns in physical units: each channel's machine-unit trace times its max value.
@@ -213,7 +236,13 @@ fn write_traces(net: &Netlist, run: &Run, csv: &Path, png: bool) -> anyhow::Resu
         run.signals
             .iter()
             .zip(&run.traces)
-            .map(|((_, name), tr)| Col { label: name.clone(), units: "MU".into(), max: 1.0, per_div: None, values: tr.clone() })
+            .map(|((_, name), tr)| Col {
+                label: name.clone(),
+                units: "MU".into(),
+                max: 1.0,
+                per_div: None,
+                values: tr.clone(),
+            })
             .collect()
     } else {
         net.channels
@@ -228,15 +257,22 @@ fn write_traces(net: &Netlist, run: &Run, csv: &Path, png: bool) -> anyhow::Resu
             })
             .collect()
     };
-    let columns: Vec<(&str, &[f64])> = cols.iter().map(|c| (c.label.as_str(), c.values.as_slice())).collect();
+    let columns: Vec<(&str, &[f64])> = cols
+        .iter()
+        .map(|c| (c.label.as_str(), c.values.as_slice()))
+        .collect();
     anacomp_recorder::write_csv(csv, "t", &run.time, &columns)?;
     if png {
         let subtitle = format!(
             "{}{}",
-            net.source.as_deref().map(|s| format!("{s} — ")).unwrap_or_default(),
+            net.source
+                .as_deref()
+                .map(|s| format!("{s} — "))
+                .unwrap_or_default(),
             match &run.stop {
                 StopReason::Completed { time } => format!("run to t = {time} s"),
-                StopReason::HaltedOnOverload { time, element } => format!("HALTED on overload of {element} at t = {time:.4} s"),
+                StopReason::HaltedOnOverload { time, element } =>
+                    format!("HALTED on overload of {element} at t = {time:.4} s"),
             }
         );
         let chart = anacomp_recorder::StripChart {
@@ -260,35 +296,74 @@ fn write_traces(net: &Netlist, run: &Run, csv: &Path, png: bool) -> anyhow::Resu
     Ok(())
 }
 
-fn print_summary(net: &Netlist, patch: &Path, method: &str, run: &Run, peaks: &[PeakRow], outputs: &[String]) {
+fn print_summary(
+    net: &Netlist,
+    patch: &Path,
+    method: &str,
+    run: &Run,
+    peaks: &[PeakRow],
+    outputs: &[String],
+) {
     println!("{} ({})", net.title, patch.display());
     println!(
         "method {method}; {} steps, {} evaluations{}",
         run.stats.steps,
         run.stats.rhs_evals,
-        if run.stats.rejected > 0 { format!(", {} rejected", run.stats.rejected) } else { String::new() }
+        if run.stats.rejected > 0 {
+            format!(", {} rejected", run.stats.rejected)
+        } else {
+            String::new()
+        }
     );
     match &run.stop {
         StopReason::Completed { time } => println!("stop: completed at t = {time} s"),
         StopReason::HaltedOnOverload { time, element } => {
-            println!("stop: HALTED on overload of {element} at t = {time:.6} s (--halt-on-overload)")
+            println!(
+                "stop: HALTED on overload of {element} at t = {time:.6} s (--halt-on-overload)"
+            )
         }
     }
     println!();
     if run.overloads.is_empty() {
-        println!("overloads: none (limit ±{} MU = ±{} V)", net.machine.overload, net.machine.overload * net.machine.reference_volts);
+        println!(
+            "overloads: none (limit ±{} MU = ±{} V)",
+            net.machine.overload,
+            net.machine.overload * net.machine.reference_volts
+        );
     } else {
-        println!("OVERLOADS (limit ±{} MU = ±{} V):", net.machine.overload, net.machine.overload * net.machine.reference_volts);
-        println!("  {:<10} {:>14} {:>10}", "element", "first at (s)", "peak (MU)");
+        println!(
+            "OVERLOADS (limit ±{} MU = ±{} V):",
+            net.machine.overload,
+            net.machine.overload * net.machine.reference_volts
+        );
+        println!(
+            "  {:<10} {:>14} {:>10}",
+            "element", "first at (s)", "peak (MU)"
+        );
         for o in &run.overloads {
-            println!("  {:<10} {:>14.6} {:>10.4}", o.element, o.first_time, o.peak);
+            println!(
+                "  {:<10} {:>14.6} {:>10.4}",
+                o.element, o.first_time, o.peak
+            );
         }
     }
     println!();
-    println!("amplifier peaks (machine units; 1 MU = {} V):", net.machine.reference_volts);
-    println!("  {:<10} {:<11} {:>10} {:>7} {:>10}  {}", "element", "kind", "peak (MU)", "% ref", "at (s)", "represents");
+    println!(
+        "amplifier peaks (machine units; 1 MU = {} V):",
+        net.machine.reference_volts
+    );
+    println!(
+        "  {:<10} {:<11} {:>10} {:>7} {:>10}  {}",
+        "element", "kind", "peak (MU)", "% ref", "at (s)", "represents"
+    );
     for p in peaks {
-        let flag = if p.peak > net.machine.overload { "  OVERLOAD" } else if p.peak < 0.05 { "  (low: poor resolution)" } else { "" };
+        let flag = if p.peak > net.machine.overload {
+            "  OVERLOAD"
+        } else if p.peak < 0.05 {
+            "  (low: poor resolution)"
+        } else {
+            ""
+        };
         println!(
             "  {:<10} {:<11} {:>10.4} {:>6.1}% {:>10.4}  {}{flag}",
             p.element,

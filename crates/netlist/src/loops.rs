@@ -21,7 +21,11 @@ pub struct AlgebraicLoop {
 
 impl AlgebraicLoop {
     pub fn describe(&self, elements: &[Element]) -> String {
-        let mut names: Vec<&str> = self.cycle.iter().map(|id| elements[id.index()].name.as_str()).collect();
+        let mut names: Vec<&str> = self
+            .cycle
+            .iter()
+            .map(|id| elements[id.index()].name.as_str())
+            .collect();
         if let Some(first) = names.first().copied() {
             names.push(first);
         }
@@ -65,7 +69,11 @@ pub(crate) fn find_loops(elements: &[Element]) -> Vec<AlgebraicLoop> {
             )
         });
         let cycle = one_cycle(&g, &members);
-        loops.push(AlgebraicLoop { members, cycle, linear });
+        loops.push(AlgebraicLoop {
+            members,
+            cycle,
+            linear,
+        });
     }
     loops.sort_by_key(|l| l.members[0]);
     loops

@@ -79,7 +79,8 @@ impl ElementKind {
     }
 
     /// Elements with an operational amplifier (or a multiplier's output stage),
-    /// whose outputs can overload and whose peaks the operator reads.
+    /// whose outputs can overload and whose peaks the operator reads. A time
+    /// base is an integrator of the reference on the real machine, so it counts.
     pub fn is_amplifier(&self) -> bool {
         matches!(
             self,
@@ -87,6 +88,7 @@ impl ElementKind {
                 | ElementKind::Inverter { .. }
                 | ElementKind::Integrator { .. }
                 | ElementKind::Multiplier { .. }
+                | ElementKind::TimeBase { .. }
         )
     }
 
@@ -109,7 +111,9 @@ impl ElementKind {
             | ElementKind::Pot { input, .. }
             | ElementKind::Function { input, .. } => vec![*input],
             ElementKind::Multiplier { a, b } => vec![*a, *b],
-            ElementKind::Noise { .. } | ElementKind::Reference { .. } | ElementKind::TimeBase { .. } => {
+            ElementKind::Noise { .. }
+            | ElementKind::Reference { .. }
+            | ElementKind::TimeBase { .. } => {
                 vec![]
             }
         }
@@ -184,6 +188,11 @@ pub enum Method {
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunConfig {
     pub method: Method,
+    /// The patch's step and tolerances, kept whichever method it names, so a
+    /// command-line switch of method still uses them.
+    pub dt: f64,
+    pub rtol: f64,
+    pub atol: f64,
     /// Recorder sampling interval, machine seconds.
     pub sample: f64,
     /// Machine seconds per problem second.

@@ -4,8 +4,8 @@
 use std::collections::HashMap;
 
 use anacomp_patch::{
-    Diagnostic, ElementSpec, Loc, MachineProfile, MachineSpec, Patch, RunSpec, Severity, SourceFile, Sp,
-    PRESETS,
+    Diagnostic, ElementSpec, Loc, MachineProfile, MachineSpec, Patch, RunSpec, Severity,
+    SourceFile, Sp, PRESETS,
 };
 use petgraph::graph::DiGraph;
 
@@ -96,7 +96,10 @@ impl Ctx {
 
 /// Validates a parsed patch. On success returns the netlist and the
 /// warnings; on failure every diagnostic found.
-pub fn validate(patch: &Patch, opts: ValidateOptions) -> Result<(Netlist, Vec<Diagnostic>), ValidationError> {
+pub fn validate(
+    patch: &Patch,
+    opts: ValidateOptions,
+) -> Result<(Netlist, Vec<Diagnostic>), ValidationError> {
     let mut cx = Ctx { diags: Vec::new() };
     let pf = &patch.file;
     let machine = resolve_machine(&pf.machine, &mut cx);
@@ -108,15 +111,22 @@ pub fn validate(patch: &Patch, opts: ValidateOptions) -> Result<(Netlist, Vec<Di
         let id = &sp.value.id;
         if id.value.trim().is_empty() || id.value.chars().any(|c| c.is_whitespace() || c == ',') {
             cx.err(
-                Diagnostic::error("bad-id", format!("`{}` is not a usable element id", id.value), id.loc)
-                    .hint("ids are single words such as A12 or P31 (letters, digits, _ - . ')"),
+                Diagnostic::error(
+                    "bad-id",
+                    format!("`{}` is not a usable element id", id.value),
+                    id.loc,
+                )
+                .hint("ids are single words such as A12 or P31 (letters, digits, _ - . ')"),
             );
         }
         if let Some((_, first)) = by_name.get(id.value.as_str()) {
             cx.err(
                 Diagnostic::error(
                     "duplicate-id",
-                    format!("element id `{}` is used twice (first at line {})", id.value, first.line),
+                    format!(
+                        "element id `{}` is used twice (first at line {})",
+                        id.value, first.line
+                    ),
                     id.loc,
                 )
                 .element(&id.value)
@@ -145,7 +155,10 @@ pub fn validate(patch: &Patch, opts: ValidateOptions) -> Result<(Netlist, Vec<Di
                 cx.err(
                     Diagnostic::error(
                         "missing-element",
-                        format!("{what} `{}` of `{owner}` refers to a missing element", name.value),
+                        format!(
+                            "{what} `{}` of `{owner}` refers to a missing element",
+                            name.value
+                        ),
                         name.loc,
                     )
                     .element(owner)
@@ -164,12 +177,16 @@ pub fn validate(patch: &Patch, opts: ValidateOptions) -> Result<(Netlist, Vec<Di
         if !KINDS.contains(&kind) {
             let near = nearest(kind, KINDS.iter().copied());
             cx.err(
-                Diagnostic::error("unknown-kind", format!("unknown element kind `{kind}`"), e.kind.loc)
-                    .element(owner)
-                    .hint(match near {
-                        Some(n) => format!("did you mean `{n}`? kinds: {}", KINDS.join(", ")),
-                        None => format!("kinds: {}", KINDS.join(", ")),
-                    }),
+                Diagnostic::error(
+                    "unknown-kind",
+                    format!("unknown element kind `{kind}`"),
+                    e.kind.loc,
+                )
+                .element(owner)
+                .hint(match near {
+                    Some(n) => format!("did you mean `{n}`? kinds: {}", KINDS.join(", ")),
+                    None => format!("kinds: {}", KINDS.join(", ")),
+                }),
             );
             elements.push(placeholder(e, sp.loc));
             continue;
@@ -178,14 +195,20 @@ pub fn validate(patch: &Patch, opts: ValidateOptions) -> Result<(Netlist, Vec<Di
         for (field, loc) in present_fields(e) {
             if !allowed.contains(&field) {
                 cx.err(
-                    Diagnostic::error("field-not-for-kind", format!("`{field}` is not a field of a {kind}"), loc)
-                        .element(owner)
-                        .hint(format!("a {kind} takes: {}", allowed.join(", "))),
+                    Diagnostic::error(
+                        "field-not-for-kind",
+                        format!("`{field}` is not a field of a {kind}"),
+                        loc,
+                    )
+                    .element(owner)
+                    .hint(format!("a {kind} takes: {}", allowed.join(", "))),
                 );
             }
         }
         let inputs_of = |cx: &mut Ctx, gain_rule: GainRule| -> Vec<Input> {
-            let Some(list) = &e.inputs else { return Vec::new() };
+            let Some(list) = &e.inputs else {
+                return Vec::new();
+            };
             let mut out = Vec::new();
             for inp in &list.value {
                 let src = resolve(&inp.value.from, owner, "input", cx);
@@ -218,7 +241,9 @@ pub fn validate(patch: &Patch, opts: ValidateOptions) -> Result<(Netlist, Vec<Di
                             cx.err(
                                 Diagnostic::error(
                                     "gain-not-offered",
-                                    format!("a {kind} input has no gain resistor (got gain {gain})"),
+                                    format!(
+                                        "the inputs of a {kind} have no gain resistor (got gain {gain})"
+                                    ),
                                     gloc,
                                 )
                                 .element(owner)
@@ -251,9 +276,13 @@ pub fn validate(patch: &Patch, opts: ValidateOptions) -> Result<(Netlist, Vec<Di
                 Some(name) => resolve(name, owner, "input", cx),
                 None => {
                     cx.err(
-                        Diagnostic::error("wrong-input-count", format!("the {kind} `{owner}` has no `input`"), e.kind.loc)
-                            .element(owner)
-                            .hint("add `input: <id>` naming the signal it reads"),
+                        Diagnostic::error(
+                            "wrong-input-count",
+                            format!("the {kind} `{owner}` has no `input`"),
+                            e.kind.loc,
+                        )
+                        .element(owner)
+                        .hint("add `input: <id>` naming the signal it reads"),
                     );
                     None
                 }
@@ -273,7 +302,8 @@ pub fn validate(patch: &Patch, opts: ValidateOptions) -> Result<(Netlist, Vec<Di
                     wrong_count(&mut cx, "exactly one input");
                 }
                 let ins = inputs_of(&mut cx, GainRule::UnitOnly);
-                ins.first().map(|i| ElementKind::Inverter { input: i.source })
+                ins.first()
+                    .map(|i| ElementKind::Inverter { input: i.source })
             }
             "integrator" => {
                 let inputs = inputs_of(&mut cx, GainRule::Machine);
@@ -281,7 +311,9 @@ pub fn validate(patch: &Patch, opts: ValidateOptions) -> Result<(Netlist, Vec<Di
                     cx.err(
                         Diagnostic::warning(
                             "integrator-no-input",
-                            format!("integrator `{owner}` has no input; its output stays at its IC"),
+                            format!(
+                                "integrator `{owner}` has no input; its output stays at its IC"
+                            ),
                             e.kind.loc,
                         )
                         .element(owner)
@@ -291,19 +323,26 @@ pub fn validate(patch: &Patch, opts: ValidateOptions) -> Result<(Netlist, Vec<Di
                 let ic = match (&e.ic, &e.ic_from) {
                     (Some(_), Some(f)) => {
                         cx.err(
-                            Diagnostic::error("ic-twice", "an integrator takes `ic` or `ic_from`, not both", f.loc)
-                                .element(owner)
-                                .hint("keep one of them"),
+                            Diagnostic::error(
+                                "ic-twice",
+                                "an integrator takes `ic` or `ic_from`, not both",
+                                f.loc,
+                            )
+                            .element(owner)
+                            .hint("keep one of them"),
                         );
                         Ic::Value(0.0)
                     }
                     (Some(v), None) => {
                         if let Some(m) = &machine {
-                            if v.value.abs() > m.overload {
+                            if !v.value.is_finite() || v.value.abs() > m.overload {
                                 cx.err(
                                     Diagnostic::error(
                                         "ic-out-of-range",
-                                        format!("IC {} is beyond the machine's ±{} machine units", v.value, m.overload),
+                                        format!(
+                                            "IC {} is beyond the machine's ±{} machine units",
+                                            v.value, m.overload
+                                        ),
                                         v.loc,
                                     )
                                     .element(owner)
@@ -313,7 +352,9 @@ pub fn validate(patch: &Patch, opts: ValidateOptions) -> Result<(Netlist, Vec<Di
                         }
                         Ic::Value(v.value)
                     }
-                    (None, Some(f)) => resolve(f, owner, "IC input", &mut cx).map(Ic::From).unwrap_or(Ic::Value(0.0)),
+                    (None, Some(f)) => resolve(f, owner, "IC input", &mut cx)
+                        .map(Ic::From)
+                        .unwrap_or(Ic::Value(0.0)),
                     (None, None) => Ic::Value(0.0),
                 };
                 Some(ElementKind::Integrator { inputs, ic })
@@ -340,9 +381,13 @@ pub fn validate(patch: &Patch, opts: ValidateOptions) -> Result<(Netlist, Vec<Di
                     }
                     None => {
                         cx.err(
-                            Diagnostic::error("missing-field", format!("pot `{owner}` has no `setting`"), e.kind.loc)
-                                .element(owner)
-                                .hint("add `setting:` between 0 and 1"),
+                            Diagnostic::error(
+                                "missing-field",
+                                format!("pot `{owner}` has no `setting`"),
+                                e.kind.loc,
+                            )
+                            .element(owner)
+                            .hint("add `setting:` between 0 and 1"),
                         );
                         0.0
                     }
@@ -372,9 +417,13 @@ pub fn validate(patch: &Patch, opts: ValidateOptions) -> Result<(Netlist, Vec<Di
                 let table = match &e.table {
                     None => {
                         cx.err(
-                            Diagnostic::error("missing-field", format!("function generator `{owner}` has no `table`"), e.kind.loc)
-                                .element(owner)
-                                .hint("add `table: [[x0, y0], [x1, y1], ...]` with x increasing"),
+                            Diagnostic::error(
+                                "missing-field",
+                                format!("function generator `{owner}` has no `table`"),
+                                e.kind.loc,
+                            )
+                            .element(owner)
+                            .hint("add `table: [[x0, y0], [x1, y1], ...]` with x increasing"),
                         );
                         Vec::new()
                     }
@@ -382,18 +431,33 @@ pub fn validate(patch: &Patch, opts: ValidateOptions) -> Result<(Netlist, Vec<Di
                         let pts: Vec<(f64, f64)> = t.value.iter().map(|p| (p[0], p[1])).collect();
                         if pts.len() < 2 {
                             cx.err(
-                                Diagnostic::error("bad-table", "a function table needs at least two breakpoints", t.loc)
-                                    .element(owner)
-                                    .hint("give [x, y] pairs with x increasing"),
+                                Diagnostic::error(
+                                    "bad-table",
+                                    "a function table needs at least two breakpoints",
+                                    t.loc,
+                                )
+                                .element(owner)
+                                .hint("give [x, y] pairs with x increasing"),
                             );
                         } else if pts.windows(2).any(|w| !(w[1].0 > w[0].0)) {
                             cx.err(
-                                Diagnostic::error("bad-table", "function table x values must increase strictly", t.loc)
-                                    .element(owner)
-                                    .hint("sort the breakpoints by x and remove repeated x values"),
+                                Diagnostic::error(
+                                    "bad-table",
+                                    "function table x values must increase strictly",
+                                    t.loc,
+                                )
+                                .element(owner)
+                                .hint("sort the breakpoints by x and remove repeated x values"),
                             );
                         } else if pts.iter().any(|p| !p.0.is_finite() || !p.1.is_finite()) {
-                            cx.err(Diagnostic::error("bad-table", "function table values must be finite", t.loc).element(owner));
+                            cx.err(
+                                Diagnostic::error(
+                                    "bad-table",
+                                    "function table values must be finite",
+                                    t.loc,
+                                )
+                                .element(owner),
+                            );
                         }
                         pts
                     }
@@ -405,17 +469,25 @@ pub fn validate(patch: &Patch, opts: ValidateOptions) -> Result<(Netlist, Vec<Di
                     Some(q) if q.value >= 0.0 && q.value.is_finite() => q.value,
                     Some(q) => {
                         cx.err(
-                            Diagnostic::error("bad-value", format!("noise intensity {} must be ≥ 0", q.value), q.loc)
-                                .element(owner)
-                                .hint("intensity is the two-sided spectral density q in MU²·s"),
+                            Diagnostic::error(
+                                "bad-value",
+                                format!("noise intensity {} must be ≥ 0", q.value),
+                                q.loc,
+                            )
+                            .element(owner)
+                            .hint("intensity is the two-sided spectral density q in MU²·s"),
                         );
                         0.0
                     }
                     None => {
                         cx.err(
-                            Diagnostic::error("missing-field", format!("noise generator `{owner}` has no `intensity`"), e.kind.loc)
-                                .element(owner)
-                                .hint("add `intensity:` (MU²·s) and `seed:`"),
+                            Diagnostic::error(
+                                "missing-field",
+                                format!("noise generator `{owner}` has no `intensity`"),
+                                e.kind.loc,
+                            )
+                            .element(owner)
+                            .hint("add `intensity:` (MU²·s) and `seed:`"),
                         );
                         0.0
                     }
@@ -430,9 +502,13 @@ pub fn validate(patch: &Patch, opts: ValidateOptions) -> Result<(Netlist, Vec<Di
                     Some(v) if v.value == 1.0 || v.value == -1.0 => v.value,
                     Some(v) => {
                         cx.err(
-                            Diagnostic::error("bad-value", format!("a reference is +1 or −1 machine unit, not {}", v.value), v.loc)
-                                .element(owner)
-                                .hint("use a pot after the reference for other constants"),
+                            Diagnostic::error(
+                                "bad-value",
+                                format!("a reference is +1 or −1 machine unit, not {}", v.value),
+                                v.loc,
+                            )
+                            .element(owner)
+                            .hint("use a pot after the reference for other constants"),
                         );
                         1.0
                     }
@@ -440,10 +516,21 @@ pub fn validate(patch: &Patch, opts: ValidateOptions) -> Result<(Netlist, Vec<Di
                 };
                 Some(ElementKind::Reference { value })
             }
-            "timebase" => Some(ElementKind::TimeBase {
-                start: e.start.as_ref().map(|s| s.value).unwrap_or(0.0),
-                rate: e.rate.as_ref().map(|s| s.value).unwrap_or(1.0),
-            }),
+            "timebase" => {
+                for x in [&e.start, &e.rate].into_iter().flatten() {
+                    if !x.value.is_finite() {
+                        cx.err(
+                            Diagnostic::error("bad-value", format!("time base value {} must be finite", x.value), x.loc)
+                                .element(owner)
+                                .hint("start is in machine units, rate in machine units per machine second"),
+                        );
+                    }
+                }
+                Some(ElementKind::TimeBase {
+                    start: e.start.as_ref().map(|s| s.value).unwrap_or(0.0),
+                    rate: e.rate.as_ref().map(|s| s.value).unwrap_or(1.0),
+                })
+            }
             _ => unreachable!("kind checked against KINDS"),
         };
         match kind_val {
@@ -467,20 +554,33 @@ pub fn validate(patch: &Patch, opts: ValidateOptions) -> Result<(Netlist, Vec<Di
     if let Some(rec) = &pf.recorder {
         for ch in &rec.channels {
             let c = &ch.value;
-            let Some(id) = resolve(&c.signal, "recorder", "channel signal", &mut cx) else { continue };
+            let Some(id) = resolve(&c.signal, "recorder", "channel signal", &mut cx) else {
+                continue;
+            };
             let max = c.max.as_ref().map(|m| m.value).unwrap_or(1.0);
             if let Some(m) = &c.max {
                 if !(m.value > 0.0 && m.value.is_finite()) {
                     cx.err(
-                        Diagnostic::error("bad-value", format!("channel max {} must be positive", m.value), m.loc)
-                            .element(&c.signal.value)
-                            .hint("max is the physical value of one machine unit"),
+                        Diagnostic::error(
+                            "bad-value",
+                            format!("channel max {} must be positive", m.value),
+                            m.loc,
+                        )
+                        .element(&c.signal.value)
+                        .hint("max is the physical value of one machine unit"),
                     );
                 }
             }
             if let Some(p) = &c.per_division {
                 if !(p.value > 0.0 && p.value.is_finite()) {
-                    cx.err(Diagnostic::error("bad-value", format!("per_division {} must be positive", p.value), p.loc).element(&c.signal.value));
+                    cx.err(
+                        Diagnostic::error(
+                            "bad-value",
+                            format!("per_division {} must be positive", p.value),
+                            p.loc,
+                        )
+                        .element(&c.signal.value),
+                    );
                 }
             }
             channels.push(Channel {
@@ -496,7 +596,11 @@ pub fn validate(patch: &Patch, opts: ValidateOptions) -> Result<(Netlist, Vec<Di
     let run = resolve_run(pf.run.as_ref(), &mut cx);
 
     let has_errors = cx.diags.iter().any(|d| d.is_error());
-    let loops = if has_errors { Vec::new() } else { find_loops(&elements) };
+    let loops = if has_errors {
+        Vec::new()
+    } else {
+        find_loops(&elements)
+    };
     for l in &loops {
         let first = &elements[l.cycle[0].index()];
         let what = if l.linear { "linear" } else { "nonlinear" };
@@ -506,13 +610,21 @@ pub fn validate(patch: &Patch, opts: ValidateOptions) -> Result<(Netlist, Vec<Di
             "it will be solved by Newton iteration at every evaluation"
         };
         let d = Diagnostic {
-            severity: if opts.strict { Severity::Error } else { Severity::Warning },
+            severity: if opts.strict {
+                Severity::Error
+            } else {
+                Severity::Warning
+            },
             code: "algebraic-loop",
-            message: format!("{what} algebraic loop {} (no integrator in the loop)", l.describe(&elements)),
+            message: format!(
+                "{what} algebraic loop {} (no integrator in the loop)",
+                l.describe(&elements)
+            ),
             loc: first.loc,
             element: Some(first.name.clone()),
             hint: Some(if opts.strict {
-                "break the loop with an integrator or a hold, or run without --strict to solve it".to_string()
+                "break the loop with an integrator, or run without --strict to have it solved"
+                    .to_string()
             } else {
                 format!("{how}; --strict makes this an error")
             }),
@@ -527,7 +639,10 @@ pub fn validate(patch: &Patch, opts: ValidateOptions) -> Result<(Netlist, Vec<Di
             for s in e.kind.sources() {
                 used[s.index()] = true;
             }
-            if let ElementKind::Integrator { ic: Ic::From(s), .. } = e.kind {
+            if let ElementKind::Integrator {
+                ic: Ic::From(s), ..
+            } = e.kind
+            {
                 used[s.index()] = true;
             }
         }
@@ -539,7 +654,11 @@ pub fn validate(patch: &Patch, opts: ValidateOptions) -> Result<(Netlist, Vec<Di
                 cx.diags.push(
                     Diagnostic::warning(
                         "unused-output",
-                        format!("the output of {} `{}` is used by nothing", e.kind.name(), e.name),
+                        format!(
+                            "the output of {} `{}` is used by nothing",
+                            e.kind.name(),
+                            e.name
+                        ),
                         e.loc,
                     )
                     .element(&e.name)
@@ -600,16 +719,33 @@ fn build_graph(elements: &[Element]) -> DiGraph<ElementId, Edge> {
         match &e.kind {
             ElementKind::Summer { inputs } | ElementKind::Integrator { inputs, .. } => {
                 for (k, inp) in inputs.iter().enumerate() {
-                    g.add_edge((inp.source.0).into(), to, Edge::Input { index: k, gain: inp.gain });
+                    g.add_edge(
+                        (inp.source.0).into(),
+                        to,
+                        Edge::Input {
+                            index: k,
+                            gain: inp.gain,
+                        },
+                    );
                 }
             }
             other => {
                 for (k, s) in other.sources().into_iter().enumerate() {
-                    g.add_edge(s.0.into(), to, Edge::Input { index: k, gain: 1.0 });
+                    g.add_edge(
+                        s.0.into(),
+                        to,
+                        Edge::Input {
+                            index: k,
+                            gain: 1.0,
+                        },
+                    );
                 }
             }
         }
-        if let ElementKind::Integrator { ic: Ic::From(s), .. } = e.kind {
+        if let ElementKind::Integrator {
+            ic: Ic::From(s), ..
+        } = e.kind
+        {
             g.add_edge(s.0.into(), to, Edge::Ic);
         }
     }
@@ -624,8 +760,15 @@ fn resolve_machine(spec: &Sp<MachineSpec>, cx: &mut Ctx) -> Option<MachineProfil
             None => {
                 let names: Vec<&str> = PRESETS.iter().map(|p| p.0).collect();
                 cx.err(
-                    Diagnostic::error("unknown-preset", format!("unknown machine preset `{}`", p.value), p.loc)
-                        .hint(format!("presets: {}; or give reference_volts, gains and overload", names.join(", "))),
+                    Diagnostic::error(
+                        "unknown-preset",
+                        format!("unknown machine preset `{}`", p.value),
+                        p.loc,
+                    )
+                    .hint(format!(
+                        "presets: {}; or give reference_volts, gains and overload",
+                        names.join(", ")
+                    )),
                 );
                 return None;
             }
@@ -648,7 +791,9 @@ fn resolve_machine(spec: &Sp<MachineSpec>, cx: &mut Ctx) -> Option<MachineProfil
                     format!("the machine profile lacks {}", missing.join(" and ")),
                     spec.loc,
                 )
-                .hint("name a preset (`preset: er1193`) or give reference_volts, gains and overload"),
+                .hint(
+                    "name a preset (`preset: er1193`) or give reference_volts, gains and overload",
+                ),
             );
             return None;
         }
@@ -662,22 +807,34 @@ fn resolve_machine(spec: &Sp<MachineSpec>, cx: &mut Ctx) -> Option<MachineProfil
     let mut p = profile?;
     if let Some(v) = &m.reference_volts {
         if !(v.value > 0.0 && v.value.is_finite()) {
-            cx.err(Diagnostic::error("bad-value", format!("reference_volts {} must be positive", v.value), v.loc));
+            cx.err(Diagnostic::error(
+                "bad-value",
+                format!("reference_volts {} must be positive", v.value),
+                v.loc,
+            ));
         }
         p.reference_volts = v.value;
     }
     if let Some(g) = &m.gains {
         if g.value.is_empty() || g.value.iter().any(|x| !(*x > 0.0 && x.is_finite())) {
             cx.err(
-                Diagnostic::error("bad-value", "gains must be a non-empty list of positive numbers", g.loc)
-                    .hint("for example gains: [1, 4, 10]"),
+                Diagnostic::error(
+                    "bad-value",
+                    "gains must be a non-empty list of positive numbers",
+                    g.loc,
+                )
+                .hint("for example gains: [1, 4, 10]"),
             );
         }
         p.gains = g.value.clone();
     }
     if let Some(o) = &m.overload {
         if !(o.value > 0.0 && o.value.is_finite()) {
-            cx.err(Diagnostic::error("bad-value", format!("overload {} must be positive", o.value), o.loc));
+            cx.err(Diagnostic::error(
+                "bad-value",
+                format!("overload {} must be positive", o.value),
+                o.loc,
+            ));
         }
         p.overload = o.value;
     }
@@ -692,8 +849,12 @@ fn resolve_run(spec: Option<&Sp<RunSpec>>, cx: &mut Ctx) -> RunConfig {
             Some(v) if v.value > 0.0 && v.value.is_finite() => v.value,
             Some(v) => {
                 cx.err(
-                    Diagnostic::error("bad-value", format!("run `{name}` must be a positive number, not {}", v.value), v.loc)
-                        .hint(format!("the default is {default}")),
+                    Diagnostic::error(
+                        "bad-value",
+                        format!("run `{name}` must be a positive number, not {}", v.value),
+                        v.loc,
+                    )
+                    .hint(format!("the default is {default}")),
                 );
                 default
             }
@@ -708,8 +869,12 @@ fn resolve_run(spec: Option<&Sp<RunSpec>>, cx: &mut Ctx) -> RunConfig {
         Some(("dopri5", _)) => Method::Dopri5 { rtol, atol },
         Some((other, loc)) => {
             cx.err(
-                Diagnostic::error("bad-value", format!("unknown integration method `{other}`"), loc)
-                    .hint("methods: rk4 (fixed step `dt`), dopri5 (adaptive, `rtol`/`atol`)"),
+                Diagnostic::error(
+                    "bad-value",
+                    format!("unknown integration method `{other}`"),
+                    loc,
+                )
+                .hint("methods: rk4 (fixed step `dt`), dopri5 (adaptive, `rtol`/`atol`)"),
             );
             Method::Rk4 { dt }
         }
@@ -719,12 +884,21 @@ fn resolve_run(spec: Option<&Sp<RunSpec>>, cx: &mut Ctx) -> RunConfig {
     let noise_clock = positive(&r.noise_clock, "noise_clock", dt, cx);
     let modes = match &r.modes {
         None => vec![
-            ModeSegment { mode: Mode::Ic, duration: 0.0 },
-            ModeSegment { mode: Mode::Op, duration: RunConfig::DEFAULT_OP_SECONDS * time_scale },
+            ModeSegment {
+                mode: Mode::Ic,
+                duration: 0.0,
+            },
+            ModeSegment {
+                mode: Mode::Op,
+                duration: RunConfig::DEFAULT_OP_SECONDS * time_scale,
+            },
         ],
         Some(list) => {
             if list.value.is_empty() {
-                cx.err(Diagnostic::error("bad-value", "the mode sequence is empty", list.loc).hint("for example modes: [{mode: op, duration: 10}]"));
+                cx.err(
+                    Diagnostic::error("bad-value", "the mode sequence is empty", list.loc)
+                        .hint("for example modes: [{mode: op, duration: 10}]"),
+                );
             }
             list.value
                 .iter()
@@ -735,23 +909,37 @@ fn resolve_run(spec: Option<&Sp<RunSpec>>, cx: &mut Ctx) -> RunConfig {
                         "hold" | "HOLD" => Mode::Hold,
                         other => {
                             cx.err(
-                                Diagnostic::error("bad-value", format!("unknown mode `{other}`"), m.value.mode.loc)
-                                    .hint("modes are ic, op and hold"),
+                                Diagnostic::error(
+                                    "bad-value",
+                                    format!("unknown mode `{other}`"),
+                                    m.value.mode.loc,
+                                )
+                                .hint("modes are ic, op and hold"),
                             );
                             Mode::Op
                         }
                     };
                     let d = m.value.duration.value;
                     if !(d >= 0.0 && d.is_finite()) {
-                        cx.err(Diagnostic::error("bad-value", format!("mode duration {d} must be ≥ 0"), m.value.duration.loc));
+                        cx.err(Diagnostic::error(
+                            "bad-value",
+                            format!("mode duration {d} must be ≥ 0"),
+                            m.value.duration.loc,
+                        ));
                     }
-                    ModeSegment { mode, duration: d.max(0.0) }
+                    ModeSegment {
+                        mode,
+                        duration: d.max(0.0),
+                    }
                 })
                 .collect()
         }
     };
     RunConfig {
         method,
+        dt,
+        rtol,
+        atol,
         sample,
         time_scale,
         noise_clock,
@@ -760,7 +948,10 @@ fn resolve_run(spec: Option<&Sp<RunSpec>>, cx: &mut Ctx) -> RunConfig {
 }
 
 fn fmt_list(xs: &[f64]) -> String {
-    xs.iter().map(|x| format!("{x}")).collect::<Vec<_>>().join(", ")
+    xs.iter()
+        .map(|x| format!("{x}"))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// The closest name by edit distance, if it is close enough to be a typo.
@@ -772,7 +963,8 @@ fn nearest<'a>(name: &str, candidates: impl Iterator<Item = &'a str>) -> Option<
             best = Some((d, c));
         }
     }
-    best.filter(|(d, c)| *d <= 2.max(c.len() / 3)).map(|(_, c)| c)
+    best.filter(|(d, c)| *d <= 2.max(c.len() / 3))
+        .map(|(_, c)| c)
 }
 
 /// Optimal-string-alignment distance: edits plus adjacent transpositions,
@@ -791,7 +983,9 @@ fn edit_distance(a: &str, b: &str) -> usize {
     for i in 1..=a.len() {
         for j in 1..=b.len() {
             let cost = usize::from(a[i - 1] != b[j - 1]);
-            let mut v = (d[(i - 1) * w + j] + 1).min(d[i * w + j - 1] + 1).min(d[(i - 1) * w + j - 1] + cost);
+            let mut v = (d[(i - 1) * w + j] + 1)
+                .min(d[i * w + j - 1] + 1)
+                .min(d[(i - 1) * w + j - 1] + cost);
             if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
                 v = v.min(d[(i - 2) * w + j - 2] + 1);
             }
@@ -809,7 +1003,10 @@ mod tests {
     fn nearest_prefers_transpositions() {
         assert_eq!(edit_distance("P21", "P12"), 1);
         assert_eq!(nearest("P21", ["A1", "P12", "R"].into_iter()), Some("P12"));
-        assert_eq!(nearest("integrater", KINDS.iter().copied()), Some("integrator"));
+        assert_eq!(
+            nearest("integrater", KINDS.iter().copied()),
+            Some("integrator")
+        );
         assert_eq!(nearest("zzzzzz", KINDS.iter().copied()), None);
     }
 }

@@ -144,7 +144,10 @@ impl SourceFile {
     }
 
     pub fn render_all(&self, ds: &[Diagnostic]) -> String {
-        ds.iter().map(|d| self.render(d)).collect::<Vec<_>>().join("\n")
+        ds.iter()
+            .map(|d| self.render(d))
+            .collect::<Vec<_>>()
+            .join("\n")
     }
 }
 

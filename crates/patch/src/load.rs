@@ -49,7 +49,6 @@ impl LoadError {
     }
 }
 
-
 /// Reads and parses a patch file from disk.
 pub fn load_file(path: &Path) -> Result<Patch, LoadError> {
     let name = path.display().to_string();
@@ -133,9 +132,9 @@ pub fn load_str(name: &str, text: &str) -> Result<Patch, LoadError> {
             let mut d = classify(&e);
             // A file with none of a patch's top-level keys is the wrong file,
             // whatever the parser tripped over first.
-            let looks_like_patch = text
-                .lines()
-                .any(|l| l.starts_with("title:") || l.starts_with("machine:") || l.starts_with("elements:"));
+            let looks_like_patch = text.lines().any(|l| {
+                l.starts_with("title:") || l.starts_with("machine:") || l.starts_with("elements:")
+            });
             if !looks_like_patch && d.code != "yaml-budget" {
                 d = Diagnostic::error("not-a-patch", format!("this is not an anacomp patch file ({})", d.message), d.loc)
                     .hint("a patch file is a YAML mapping with `title`, `machine` and `elements`; see docs/patch-format.md");
@@ -156,14 +155,18 @@ fn classify(e: &serde_saphyr::Error) -> Diagnostic {
         .unwrap_or(Loc { line: 1, col: 1 });
     let full = e.without_snippet().to_string();
     // The parser appends its own " at line L, column C"; we print the location ourselves.
-    let msg = match full.find(" at line ") {
+    let msg = match full.find(" at line ").filter(|_| !full.contains("budget")) {
         Some(i) => full[..i].to_string(),
         None => full.clone(),
     };
     let top_level_fields = "expected one of `title`";
     if msg.contains("budget") || msg.contains("alias") && msg.contains("limit") {
-        Diagnostic::error("yaml-budget", format!("the YAML is too expensive to expand: {msg}"), loc)
-            .hint("patch files have no use for deep alias chains; write the elements out")
+        Diagnostic::error(
+            "yaml-budget",
+            format!("the YAML is too expensive to expand: {msg}"),
+            loc,
+        )
+        .hint("patch files have no use for deep alias chains; write the elements out")
     } else if msg.starts_with("duplicate mapping key") {
         let key = msg
             .trim_start_matches("duplicate mapping key:")
@@ -171,18 +174,31 @@ fn classify(e: &serde_saphyr::Error) -> Diagnostic {
             .next()
             .unwrap_or("")
             .trim();
-        Diagnostic::error("duplicate-key", format!("the key `{key}` appears twice in the same mapping"), loc)
-            .hint("remove one of them; YAML keeps only one value per key")
-    } else if msg.contains(top_level_fields) || (loc == Loc { line: 1, col: 1 } && msg.contains("expected mapping")) {
+        Diagnostic::error(
+            "duplicate-key",
+            format!("the key `{key}` appears twice in the same mapping"),
+            loc,
+        )
+        .hint("remove one of them; YAML keeps only one value per key")
+    } else if msg.contains(top_level_fields)
+        || (loc == Loc { line: 1, col: 1 } && msg.contains("expected mapping"))
+    {
         Diagnostic::error("not-a-patch", format!("this is not an anacomp patch file ({msg})"), loc)
             .hint("a patch file is a YAML mapping with `title`, `machine` and `elements`; see docs/patch-format.md")
     } else if msg.starts_with("unknown field") {
         Diagnostic::error("unknown-field", msg, loc)
             .hint("check the spelling; docs/patch-format.md lists the fields of each section")
     } else if msg.starts_with("missing field") {
-        Diagnostic::error("missing-field", msg, loc).hint("add the field; docs/patch-format.md shows a complete example")
-    } else if msg.starts_with("invalid type") || msg.starts_with("invalid value") || msg.starts_with("expected ") || msg.contains("invalid floating") || msg.contains("invalid integer") {
-        Diagnostic::error("wrong-type", msg, loc).hint("check the value's type: numbers, names and lists as in docs/patch-format.md")
+        Diagnostic::error("missing-field", msg, loc)
+            .hint("add the field; docs/patch-format.md shows a complete example")
+    } else if msg.starts_with("invalid type")
+        || msg.starts_with("invalid value")
+        || msg.starts_with("expected ")
+        || msg.contains("invalid floating")
+        || msg.contains("invalid integer")
+    {
+        Diagnostic::error("wrong-type", msg, loc)
+            .hint("check the value's type: numbers, names and lists as in docs/patch-format.md")
     } else {
         Diagnostic::error("yaml-syntax", format!("YAML syntax error: {msg}"), loc)
             .hint("check indentation, brackets and quotes on this line or the one before")
@@ -218,13 +234,22 @@ mod tests {
         assert_eq!(code("# only a comment\n\n").0, "empty-file");
         assert_eq!(code("just words").0, "not-a-patch");
         assert_eq!(code("foo: 1\nbar: 2\n").0, "not-a-patch");
-        assert_eq!(code("title: t\nmachine: {}\nelements: [\n").0, "yaml-syntax");
-        let (c, l) = code("title: t\nmachine: {}\nelements:\n  - id: A\n    kind: summer\n    bogus: 1\n");
+        assert_eq!(
+            code("title: t\nmachine: {}\nelements: [\n").0,
+            "yaml-syntax"
+        );
+        let (c, l) =
+            code("title: t\nmachine: {}\nelements:\n  - id: A\n    kind: summer\n    bogus: 1\n");
         assert_eq!((c, l), ("unknown-field", Loc { line: 6, col: 5 }));
-        let (c, l) = code("title: t\nmachine: {}\nelements:\n  - id: A\n    id: B\n    kind: summer\n");
+        let (c, l) =
+            code("title: t\nmachine: {}\nelements:\n  - id: A\n    id: B\n    kind: summer\n");
         assert_eq!(c, "duplicate-key");
         assert_eq!(l.line, 5);
-        assert_eq!(code("title: t\nmachine: {}\nelements:\n  - id: A\n    kind: pot\n    setting: abc\n").0, "wrong-type");
+        assert_eq!(
+            code("title: t\nmachine: {}\nelements:\n  - id: A\n    kind: pot\n    setting: abc\n")
+                .0,
+            "wrong-type"
+        );
     }
 
     #[test]
@@ -239,13 +264,19 @@ mod tests {
         s.push_str("title: t\nmachine: {}\nelements: *a11\n");
         let t0 = std::time::Instant::now();
         let e = load_str("bomb.yaml", &s).unwrap_err();
-        assert!(t0.elapsed().as_secs() < 5, "alias expansion must be bounded");
+        assert!(
+            t0.elapsed().as_secs() < 5,
+            "alias expansion must be bounded"
+        );
         assert!(e.diagnostic().is_some());
     }
 
     #[test]
     fn too_large_is_refused() {
         let big = "#".repeat(MAX_PATCH_BYTES as usize + 10);
-        assert!(matches!(load_str("big.yaml", &big), Err(LoadError::TooLarge { .. })));
+        assert!(matches!(
+            load_str("big.yaml", &big),
+            Err(LoadError::TooLarge { .. })
+        ));
     }
 }

@@ -54,7 +54,9 @@ impl MachineProfile {
     }
 
     pub fn offers_gain(&self, g: f64) -> bool {
-        self.gains.iter().any(|&o| (o - g).abs() <= 1e-12 * o.abs().max(1.0))
+        self.gains
+            .iter()
+            .any(|&o| (o - g).abs() <= 1e-12 * o.abs().max(1.0))
     }
 }
 

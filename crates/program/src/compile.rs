@@ -100,10 +100,10 @@ pub struct Program {
 #[derive(Debug, thiserror::Error)]
 pub enum CompileError {
     #[error(
-        "the linear algebraic loop {cycle} has no unique solution (its loop gain is exactly 1): \
+        "the linear algebraic loop {cycle} has no unique solution (its loop gain is 1, or numerically so): \
          the amplifiers in it would run to their limits"
     )]
-    SingularLoop { cycle: String },
+    SingularLoop { cycle: String, element: String },
 }
 
 impl Program {
@@ -284,7 +284,9 @@ impl Program {
                         }
                         Some(flat)
                     }
-                    None => return Err(CompileError::SingularLoop { cycle: name }),
+                    None => {
+                        return Err(CompileError::SingularLoop { cycle: name, element: net.elements[members[0]].name.clone() })
+                    }
                 }
             } else {
                 None

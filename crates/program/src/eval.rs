@@ -18,7 +18,7 @@ pub struct Workspace {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum EvalError {
     #[error(
-        "the nonlinear algebraic loop {cycle} did not converge after {iterations} Newton iterations \
+        "the nonlinear algebraic loop {cycle} did not converge in {iterations} Newton iterations \
          (residual {residual:.3e}); the loop may have no solution at this point, \
          or it may need an integrator to break it"
     )]
@@ -137,7 +137,9 @@ impl Program {
             x[i] = v[op.out() as usize];
         }
         let mut residual = f64::INFINITY;
-        for _ in 0..NEWTON_MAX_ITER {
+        let mut iterations = 0;
+        for it in 0..=NEWTON_MAX_ITER {
+            iterations = it;
             self.loop_residual(block, v, x, fx, r);
             residual = r.iter().fold(0.0f64, |m, e| m.max(e.abs()));
             let scale = x.iter().fold(1.0f64, |m, e| m.max(e.abs()));
@@ -146,6 +148,9 @@ impl Program {
                     v[op.out() as usize] = x[i];
                 }
                 return Ok(());
+            }
+            if it == NEWTON_MAX_ITER {
+                break;
             }
             // Forward-difference Jacobian of r.
             for c in 0..k {
@@ -173,7 +178,7 @@ impl Program {
         }
         Err(EvalError::LoopDidNotConverge {
             cycle: block.name.clone(),
-            iterations: NEWTON_MAX_ITER,
+            iterations,
             residual,
         })
     }

@@ -60,12 +60,8 @@ pub enum RunError {
         time: f64,
         hint: String,
     },
-    #[error("at t = {time:.6} s: {source}")]
-    Eval {
-        time: f64,
-        #[source]
-        source: EvalError,
-    },
+    #[error("at t = {time:.6} s: {error}")]
+    Eval { time: f64, error: EvalError },
     #[error(
         "the integrator gave up at t = {time:.6} s ({message}); the largest output is {element} = {value:e}: \
          check the signs around it, a positive feedback loop grows without bound"
@@ -147,7 +143,8 @@ impl Watch {
                     t_prev + (t - t_prev) * (self.threshold - p) / (a - p)
                 };
                 self.latched[i] = Some(tc);
-                if !new {
+                // Several outputs may cross in one step: the halt names the earliest.
+                if !new || self.first_new.is_some_and(|j| self.latched[j].is_some_and(|tj| tc < tj)) {
                     self.first_new = Some(i);
                 }
                 new = true;
@@ -237,10 +234,7 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
     let mut stats = RunStats::default();
     let mut next_sample = 0usize;
     let mut halted: Option<(f64, String)> = None;
-    let eval_err = |time: f64, source: EvalError| RunError::Eval {
-        time: time / ts,
-        source,
-    };
+    let eval_err = |time: f64, error: EvalError| RunError::Eval { time: time / ts, error };
 
     let tick_of = |t: f64| ((t / clock) * (1.0 + 1e-12) + 1e-9).floor().max(0.0) as u64;
     let set_noise = |ws: &mut Workspace, t: f64| {
@@ -298,7 +292,7 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
                     prog.initial_state(&mut ws, &mut y)
                         .map_err(|e| eval_err(t, e))?;
                 }
-                sample_constant!(t_end, false);
+                sample_constant!(t_end, true);
                 t = t_end;
                 set_noise(&mut ws, t);
                 prog.eval(&mut ws, &y).map_err(|e| eval_err(t, e))?;
@@ -428,6 +422,23 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
                         let i = watch.first_new.expect("latched");
                         let tc = watch.latched[i].expect("latched");
                         halted = Some((tc, prog.name(watch.slots[i]).to_string()));
+                        // The machine stopped at the crossing: drop the samples past it
+                        // and leave the state there for the final sample.
+                        while time.last().is_some_and(|&l| l * ts > tc + 1e-9 * sample) {
+                            time.pop();
+                            for tr in traces.iter_mut() {
+                                tr.pop();
+                            }
+                            next_sample -= 1;
+                        }
+                        if let Some(d) = dopri.as_ref() {
+                            if d.interpolate(tc, &mut ys).is_err() {
+                                ys.copy_from_slice(&y);
+                            }
+                        } else {
+                            hermite(t0, t, &y0, &y, &f0, &f1, tc, &mut ys);
+                        }
+                        prog.eval(&mut ws, &ys).map_err(|e| eval_err(tc, e))?;
                         break 'modes;
                     }
                     f0.copy_from_slice(&f1);
