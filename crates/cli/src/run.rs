@@ -353,8 +353,8 @@ fn print_summary(
         net.machine.reference_volts
     );
     println!(
-        "  {:<10} {:<11} {:>10} {:>7} {:>10}  {}",
-        "element", "kind", "peak (MU)", "% ref", "at (s)", "represents"
+        "  {:<10} {:<11} {:>10} {:>7} {:>10}  represents",
+        "element", "kind", "peak (MU)", "% ref", "at (s)"
     );
     for p in peaks {
         let flag = if p.peak > net.machine.overload {

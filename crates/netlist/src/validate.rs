@@ -439,7 +439,7 @@ pub fn validate(
                                 .element(owner)
                                 .hint("give [x, y] pairs with x increasing"),
                             );
-                        } else if pts.windows(2).any(|w| !(w[1].0 > w[0].0)) {
+                        } else if pts.windows(2).any(|w| w[1].0.partial_cmp(&w[0].0) != Some(std::cmp::Ordering::Greater)) {
                             cx.err(
                                 Diagnostic::error(
                                     "bad-table",
@@ -977,8 +977,8 @@ fn edit_distance(a: &str, b: &str) -> usize {
     for i in 0..=a.len() {
         d[i * w] = i;
     }
-    for j in 0..=b.len() {
-        d[j] = j;
+    for (j, x) in d.iter_mut().enumerate().take(w) {
+        *x = j;
     }
     for i in 1..=a.len() {
         for j in 1..=b.len() {

@@ -32,18 +32,29 @@ pub enum LoadError {
          (a patchboard is a few kilobytes; is this the right file?)"
     )]
     TooLarge { path: String, size: u64, limit: u64 },
-    #[error("{}", .file.render(.diagnostic))]
-    Parse {
-        file: SourceFile,
-        diagnostic: Diagnostic,
-    },
+    /// Boxed: a diagnostic with its source text is large, and `Result`s
+    /// carrying it travel through every loader call.
+    #[error(transparent)]
+    Parse(Box<ParseError>),
+}
+
+/// A patch that could not be parsed: the file and what is wrong with it.
+#[derive(Debug, thiserror::Error)]
+#[error("{}", .file.render(.diagnostic))]
+pub struct ParseError {
+    pub file: SourceFile,
+    pub diagnostic: Diagnostic,
 }
 
 impl LoadError {
+    fn parse(file: SourceFile, diagnostic: Diagnostic) -> Self {
+        LoadError::Parse(Box::new(ParseError { file, diagnostic }))
+    }
+
     /// The diagnostic behind a parse error, for tests and JSON output.
     pub fn diagnostic(&self) -> Option<&Diagnostic> {
         match self {
-            LoadError::Parse { diagnostic, .. } => Some(diagnostic),
+            LoadError::Parse(p) => Some(&p.diagnostic),
             _ => None,
         }
     }
@@ -84,15 +95,13 @@ pub fn load_file(path: &Path) -> Result<Patch, LoadError> {
             let line = good.iter().filter(|&&b| b == b'\n').count() as u32 + 1;
             let col = good.iter().rev().take_while(|&&b| b != b'\n').count() as u32 + 1;
             let text = String::from_utf8_lossy(e.as_bytes()).into_owned();
-            return Err(LoadError::Parse {
-                file: SourceFile::new(name, text),
-                diagnostic: Diagnostic::error(
+            return Err(LoadError::parse(SourceFile::new(name, text), Diagnostic::error(
                     "not-utf8",
                     "the file is not UTF-8 text, so it is not a patch file",
                     Loc { line, col },
                 )
                 .hint("patch files are YAML text; see docs/patch-format.md"),
-            });
+            ));
         }
     };
     load_str(&name, &text)
@@ -101,10 +110,7 @@ pub fn load_file(path: &Path) -> Result<Patch, LoadError> {
 /// Parses patch text; `name` is used in diagnostics.
 pub fn load_str(name: &str, text: &str) -> Result<Patch, LoadError> {
     let file = SourceFile::new(name, text);
-    let fail = |diagnostic: Diagnostic| LoadError::Parse {
-        file: file.clone(),
-        diagnostic,
-    };
+    let fail = |diagnostic: Diagnostic| LoadError::parse(file.clone(), diagnostic);
     if text.len() as u64 > MAX_PATCH_BYTES {
         return Err(LoadError::TooLarge {
             path: name.to_string(),

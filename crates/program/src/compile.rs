@@ -33,6 +33,11 @@ impl Op {
     }
 }
 
+/// A sparse matrix entry of the folded linear form: (input column, coefficient).
+pub(crate) type Entry = (u32, f64);
+/// (slot, end of its row in the entries).
+pub(crate) type SlotEnd = (u32, u32);
+
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Term {
     pub src: u32,
@@ -91,10 +96,10 @@ pub struct Program {
     /// Derivatives as one flat sparse matrix over [states, one, noise], when
     /// the patch is linear and the matrix is no larger than the tape work it
     /// replaces: (row ends, (column, coefficient)).
-    pub(crate) fast_derivs: Option<(Vec<u32>, Vec<(u32, f64)>)>,
+    pub(crate) fast_derivs: Option<(Vec<u32>, Vec<Entry>)>,
     /// Every computed slot the same way, for evaluations that need all values:
     /// (slot, row end) and the entries.
-    pub(crate) fast_values: Option<(Vec<(u32, u32)>, Vec<(u32, f64)>)>,
+    pub(crate) fast_values: Option<(Vec<SlotEnd>, Vec<Entry>)>,
 }
 
 #[derive(Debug, thiserror::Error)]
