@@ -2,6 +2,9 @@
 //! they reproduce every pot. This is the reverse pass, then the forward pass,
 //! on the real sheets. It is the listing behind `scaling/er1193-coefficients.yaml`.
 //!
+//! Pipeline: an example of `anacomp-scaling`, the scaling pass between the
+//! validated netlist and the compiled program (standalone for now).
+//!
 //! Run with `cargo run -p anacomp-scaling --example er1193`.
 
 use std::path::PathBuf;

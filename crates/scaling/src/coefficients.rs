@@ -1,5 +1,8 @@
 //! Physical coefficients: the values behind the pots, and the sheet that records them.
 //!
+//! Pipeline: part of `anacomp-scaling`, the scaling pass between the
+//! validated netlist and the compiled program (standalone for now).
+//!
 //! [`Coefficients`] is the plain symbol → value map that the forward pass
 //! reads and the reverse pass writes. [`CoefficientSheet`] is the
 //! hand-written record (`scaling/*-coefficients.yaml`) of the coefficients

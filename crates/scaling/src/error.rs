@@ -1,5 +1,8 @@
 //! Errors of the scaling pass.
 //!
+//! Pipeline: part of `anacomp-scaling`, the scaling pass between the
+//! validated netlist and the compiled program (standalone for now).
+//!
 //! They cover loading the scaling sheets, the forward pass (coefficients ->
 //! pot settings), the reverse pass (pot settings -> coefficients) and the
 //! helpers. A mistake in a sheet carries the file, line and column of the

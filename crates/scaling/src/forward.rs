@@ -1,5 +1,8 @@
 //! The forward pass: physical coefficients and max values → pot settings and input gains.
 //!
+//! Pipeline: part of `anacomp-scaling`, the scaling pass between the
+//! validated netlist and the compiled program (standalone for now).
+//!
 //! This is the step a scaling engineer does by hand before patching. For
 //! each pot it evaluates `coefficient × ratio` and asks the [`GainRule`] for
 //! an input. The sign of the term is reported separately: it comes from the

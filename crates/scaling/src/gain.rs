@@ -1,5 +1,8 @@
 //! Choosing an amplifier input gain for each pot.
 //!
+//! Pipeline: part of `anacomp-scaling`, the scaling pass between the
+//! validated netlist and the compiled program (standalone for now).
+//!
 //! A coefficient c (setting × gain) reaches the machine as a pot setting in
 //! [0, 1] feeding an input of fixed gain. The forward pass asks this module
 //! which gain to use. The rule:

@@ -1,6 +1,9 @@
 //! Max values: the physical magnitude one machine unit stands for on each
 //! amplifier.
 //!
+//! Pipeline: part of `anacomp-scaling`, the scaling pass between the
+//! validated netlist and the compiled program (standalone for now).
+//!
 //! Every pot setting is a coefficient times a ratio of max values, so the
 //! forward and reverse passes both start here. The sheet keeps the printed
 //! value next to the value used, with a reason whenever they differ. After a

@@ -1,5 +1,8 @@
 //! Monomials: `factor × Π num / Π den` over named symbols.
 //!
+//! Pipeline: part of `anacomp-scaling`, the scaling pass between the
+//! validated netlist and the compiled program (standalone for now).
+//!
 //! The pot sheet writes each pot's definition with two of these, a
 //! physical coefficient (`a0/m2`, `2·zeta_A·omega_A`) and a max-value ratio
 //! (`phi/betadd`). Only products and quotients are needed because every pot

@@ -1,5 +1,8 @@
 //! The pot sheet: every potentiometer of an analog program, as printed and as read.
 //!
+//! Pipeline: part of `anacomp-scaling`, the scaling pass between the
+//! validated netlist and the compiled program (standalone for now).
+//!
 //! Each pot records what the report printed (setting, gain, definition, as
 //! strings), what we use, and the machine-readable definition: a coefficient
 //! monomial times a max-value ratio. The forward pass reads the expressions;

@@ -1,5 +1,8 @@
 //! The reverse pass: pot sheet + max values → physical coefficients.
 //!
+//! Pipeline: part of `anacomp-scaling`, the scaling pass between the
+//! validated netlist and the compiled program (standalone for now).
+//!
 //! This recovers the model behind a printed pot table, such as ER-1193's,
 //! whose scaling worksheets are lost. Each pot `ok` in the sheet says
 //!

@@ -1,5 +1,8 @@
 //! Reading the YAML scaling sheets.
 //!
+//! Pipeline: part of `anacomp-scaling`, the scaling pass between the
+//! validated netlist and the compiled program (standalone for now).
+//!
 //! The three sheets (max values, pots, coefficients) load the same way: read
 //! the file, parse it with serde-saphyr, then check it. Shape errors come out
 //! of serde-saphyr with a position. Meaning errors (a correction without a

@@ -1,5 +1,8 @@
 //! Time scaling: running the problem slower or faster than real time.
 //!
+//! Pipeline: part of `anacomp-scaling`, the scaling pass between the
+//! validated netlist and the compiled program (standalone for now).
+//!
 //! With β machine seconds per problem second (τ = β t), every integrator
 //! computes d/dτ = (1/β) d/dt. Each integrator input gain is multiplied by
 //! 1/β: its time-scale pot, or the pots that feed it when there is none.

@@ -1,6 +1,9 @@
 //! ER-1193 round trip: the real scaling sheets under `scaling/` through the
 //! reverse and forward passes.
 //!
+//! Pipeline: tests of `anacomp-scaling`, the scaling pass between the
+//! validated netlist and the compiled program (standalone for now).
+//!
 //! This is the scaling pass's acceptance test: the pot table that Hayes
 //! International printed in 1965 must come back out of the coefficients
 //! recovered from it, pot by pot, except for the entries the sheets

@@ -1,5 +1,8 @@
 //! Property tests: the reverse pass inverts the forward pass.
 //!
+//! Pipeline: tests of `anacomp-scaling`, the scaling pass between the
+//! validated netlist and the compiled program (standalone for now).
+//!
 //! For random coefficients and max values the test runs forward
 //! (coefficients → settings and gains), writes the settings down as an
 //! operator would, runs reverse (settings → coefficients), then forward
