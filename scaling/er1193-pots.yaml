@@ -21,7 +21,9 @@
 #                       multiplies `input` into the amplifier that computes `output`.
 #   coefficient         the physical coefficient as a monomial of coefficient
 #                       symbols (er1193-coefficients.yaml):
-#                       factor x product(num) / product(den); factor defaults to 1.
+#                       { factor, num: [...], den: [...] } = factor x product(num) / product(den);
+#                       factor defaults to 1; a bare symbol `g` means { num: [g] },
+#                       and {} is 1 (time-scale pots).
 #   ratio               the max-value ratio: product(num) / product(den), in max-value symbols.
 #   sign                +1 / -1: the sign of the term in its scaled equation,
 #                       written as `output = sum of sign x setting x gain x input`.
@@ -59,7 +61,7 @@ pots:
     equation: 1
     output: Ydd
     input: phi
-    coefficient: { num: [g] }
+    coefficient: g
     ratio: { num: [phi], den: [Ydd] }
     sign: +1
     sign_reason: >-
@@ -109,7 +111,7 @@ pots:
     equation: 1
     output: Ydd
     input: beta
-    coefficient: { num: [Fs_over_m] }
+    coefficient: Fs_over_m
     ratio: { num: [beta], den: [Ydd] }
     sign: +1
     sign_reason: "As printed in eq (1). It defines positive beta: a positive swivel gives side thrust towards +Y."
@@ -125,7 +127,7 @@ pots:
     equation: 1
     output: Ydd
     input: alpha
-    coefficient: { num: [QF0_over_m] }
+    coefficient: QF0_over_m
     ratio: { num: [alpha], den: [Ydd] }
     sign: +1
     sign_reason: "As printed in eq (1): the aerodynamic normal force is towards +Y for positive alpha (alpha = phi - Yd/V + Vw/V)."
@@ -162,7 +164,7 @@ pots:
     equation: 2
     output: phidd
     input: eta1
-    coefficient: { num: [FX_bend_over_I] }
+    coefficient: FX_bend_over_I
     ratio: { num: [eta1], den: [phidd] }
     sign: +1
     sign_reason: "As printed in eq (2). Mode-shape sign convention; weak coupling (flipping changes no root by more than 0.02 1/s)."
@@ -188,7 +190,7 @@ pots:
     equation: 2
     output: phidd
     input: beta
-    coefficient: { num: [FsXE_over_I] }
+    coefficient: FsXE_over_I
     ratio: { num: [beta], den: [phidd] }
     sign: -1
     sign_reason: >-
@@ -209,7 +211,7 @@ pots:
     equation: 2
     output: phidd
     input: alpha
-    coefficient: { num: [QF1_over_I] }
+    coefficient: QF1_over_I
     ratio: { num: [alpha], den: [phidd] }
     sign: +1
     sign_reason: >-
@@ -638,7 +640,7 @@ pots:
     equation: 6
     output: BR
     input: alpha
-    coefficient: { num: [M_alpha] }
+    coefficient: M_alpha
     ratio: { num: [alpha], den: [BR] }
     sign: +1
     sign_reason: "Defines positive bending moment (BR = M'_alpha alpha + M'_beta beta, eq (6))."
@@ -654,7 +656,7 @@ pots:
     equation: 6
     output: BR
     input: beta
-    coefficient: { num: [M_beta] }
+    coefficient: M_beta
     ratio: { num: [beta], den: [BR] }
     sign: -1
     sign_reason: >-
@@ -762,7 +764,7 @@ pots:
     equation: 7
     output: eta1dd
     input: alpha
-    coefficient: { num: [QD1_over_MB1] }
+    coefficient: QD1_over_MB1
     ratio: { num: [alpha], den: [eta1dd] }
     sign: +1
     sign_reason: "As printed in eq (7) (generalized aerodynamic force). Weak coupling."
@@ -778,7 +780,7 @@ pots:
     equation: 7
     output: eta1dd
     input: beta
-    coefficient: { num: [FsY1E_over_MB1] }
+    coefficient: FsY1E_over_MB1
     ratio: { num: [beta], den: [eta1dd] }
     sign: +1
     sign_reason: "As printed in eq (7). Paired with pot 19: their sign product must be negative for a stable bending mode (see pot 19)."

@@ -13,12 +13,14 @@
 use std::collections::BTreeMap;
 use std::fmt;
 
-use serde::{Deserialize, Serialize};
+use serde::de::{self, MapAccess, Visitor};
+use serde::{Deserialize, Deserializer, Serialize};
 
 /// `factor × Π num / Π den`. A symbol may repeat, which gives a power
-/// (`num: [omega_A, omega_A]` is ω_A²).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+/// (`num: [omega_A, omega_A]` is ω_A²). In YAML a bare symbol
+/// (`coefficient: Fs_over_m`) is shorthand for `{ num: [Fs_over_m] }`, which
+/// keeps the common one-symbol case readable.
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Monomial {
     #[serde(default = "one", skip_serializing_if = "is_one")]
     pub factor: f64,
@@ -26,6 +28,47 @@ pub struct Monomial {
     pub num: Vec<String>,
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub den: Vec<String>,
+}
+
+/// The map spelling of a monomial.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FullRepr {
+    #[serde(default = "one")]
+    factor: f64,
+    #[serde(default)]
+    num: Vec<String>,
+    #[serde(default)]
+    den: Vec<String>,
+}
+
+impl<'de> Deserialize<'de> for Monomial {
+    /// A bare symbol or a map. Written by hand rather than as an untagged
+    /// enum so that a misspelled field is reported by name, at its line.
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = Monomial;
+
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a coefficient symbol, or a map with factor, num and den")
+            }
+
+            fn visit_str<E: de::Error>(self, s: &str) -> Result<Monomial, E> {
+                Ok(Monomial::ratio(&[s], &[]))
+            }
+
+            fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<Monomial, A::Error> {
+                let f = FullRepr::deserialize(de::value::MapAccessDeserializer::new(map))?;
+                Ok(Monomial {
+                    factor: f.factor,
+                    num: f.num,
+                    den: f.den,
+                })
+            }
+        }
+        d.deserialize_any(V)
+    }
 }
 
 fn one() -> f64 {
@@ -189,5 +232,10 @@ mod tests {
         assert_eq!(m.num, vec!["g".to_string()]);
         let u: Monomial = serde_saphyr::from_str("{}").unwrap();
         assert!(u.is_unity());
+        let s: Monomial = serde_saphyr::from_str("Fs_over_m").unwrap();
+        assert_eq!(s, Monomial::ratio(&["Fs_over_m"], &[]));
+        let f: Monomial = serde_saphyr::from_str("{ factor: 2, num: [z, w] }").unwrap();
+        assert_eq!(f.factor, 2.0);
+        assert!(serde_saphyr::from_str::<Monomial>("{ nmu: [a] }").is_err());
     }
 }

@@ -557,4 +557,13 @@ pots:
             })
         ));
     }
+
+    #[test]
+    fn a_misspelled_monomial_field_points_into_the_sheet() {
+        let text = "pots:\n  - number: 1\n    setting_printed: \"0.1\"\n    setting: 0.1\n    gain_printed: \"1\"\n    gain: 1\n    definition_printed: ''\n    coefficient: { nmu: [a] }\n    ratio: { num: [b] }\n    sign: +1\n    sign_reason: r\n    status: ok\n";
+        let e = PotSheet::from_yaml_str(text, "p.yaml").unwrap_err();
+        assert!(matches!(e, ScalingError::Yaml { .. }));
+        assert!(e.to_string().contains("nmu"), "{e}");
+        assert!(e.line().is_some_and(|l| l >= 2), "{e}");
+    }
 }
