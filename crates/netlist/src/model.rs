@@ -129,9 +129,20 @@ pub struct Provenance {
     pub note: Option<String>,
 }
 
+/// The amplitude scaling of an output: the problem variable it carries and
+/// the physical value of one machine unit.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scale {
+    pub variable: Option<String>,
+    pub max: f64,
+    pub units: String,
+}
+
 #[derive(Debug, Clone, PartialEq)]
 pub struct Element {
     pub name: String,
+    /// The output's scaling, when the patch gives it.
+    pub scale: Option<Scale>,
     pub kind: ElementKind,
     pub provenance: Provenance,
     /// Where the element is written in the patch file.

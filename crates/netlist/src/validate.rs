@@ -67,19 +67,20 @@ fn present_fields(e: &ElementSpec) -> Vec<(&'static str, Loc)> {
     f!(value);
     f!(start);
     f!(rate);
+    f!(max);
     v
 }
 
 fn allowed_fields(kind: &str) -> &'static [&'static str] {
     match kind {
-        "summer" | "inverter" => &["number", "inputs"],
-        "integrator" => &["number", "inputs", "ic", "ic_from"],
+        "summer" | "inverter" => &["number", "inputs", "max"],
+        "integrator" => &["number", "inputs", "ic", "ic_from", "max"],
         "pot" => &["number", "input", "setting"],
-        "multiplier" => &["number", "inputs"],
-        "function" => &["number", "input", "table"],
-        "noise" => &["number", "intensity", "seed"],
+        "multiplier" => &["number", "inputs", "max"],
+        "function" => &["number", "input", "table", "max"],
+        "noise" => &["number", "intensity", "seed", "max"],
         "reference" => &["number", "value"],
-        "timebase" => &["number", "start", "rate"],
+        "timebase" => &["number", "start", "rate", "max"],
         _ => &[],
     }
 }
@@ -535,6 +536,22 @@ pub fn validate(
         };
         match kind_val {
             Some(k) => elements.push(Element {
+                scale: {
+                    if let Some(m) = &e.max {
+                        if !(m.value > 0.0 && m.value.is_finite()) {
+                            cx.err(
+                                Diagnostic::error("bad-value", format!("max {} must be positive", m.value), m.loc)
+                                    .element(owner)
+                                    .hint("max is the physical value of one machine unit of this output"),
+                            );
+                        }
+                    }
+                    e.max.as_ref().map(|m| Scale {
+                        variable: e.variable.clone(),
+                        max: m.value,
+                        units: e.units.clone().unwrap_or_default(),
+                    })
+                },
                 name: e.id.value.clone(),
                 kind: k,
                 provenance: Provenance {
@@ -557,7 +574,9 @@ pub fn validate(
             let Some(id) = resolve(&c.signal, "recorder", "channel signal", &mut cx) else {
                 continue;
             };
-            let max = c.max.as_ref().map(|m| m.value).unwrap_or(1.0);
+            // A channel without its own scale takes the scale of the output it records.
+            let el_scale = elements.get(id.index()).and_then(|e: &Element| e.scale.clone());
+            let max = c.max.as_ref().map(|m| m.value).or(el_scale.as_ref().map(|s| s.max)).unwrap_or(1.0);
             if let Some(m) = &c.max {
                 if !(m.value > 0.0 && m.value.is_finite()) {
                     cx.err(
@@ -586,7 +605,11 @@ pub fn validate(
             channels.push(Channel {
                 signal: id,
                 label: c.label.clone().unwrap_or_else(|| c.signal.value.clone()),
-                units: c.units.clone().unwrap_or_else(|| "MU".to_string()),
+                units: c
+                    .units
+                    .clone()
+                    .or(el_scale.as_ref().filter(|s| c.max.is_none() && !s.units.is_empty()).map(|s| s.units.clone()))
+                    .unwrap_or_else(|| "MU".to_string()),
                 max,
                 per_division: c.per_division.as_ref().map(|p| p.value),
             });
@@ -701,6 +724,7 @@ enum GainRule {
 
 fn placeholder(e: &ElementSpec, loc: Loc) -> Element {
     Element {
+        scale: None,
         name: e.id.value.clone(),
         kind: ElementKind::Reference { value: 0.0 },
         provenance: Provenance::default(),

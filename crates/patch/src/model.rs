@@ -150,6 +150,16 @@ pub struct ElementSpec {
     /// Time base: machine units per machine second.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rate: Option<Sp<f64>>,
+    /// Scaling: the problem variable this output represents (its symbol in
+    /// the max-value sheet, e.g. `Yd`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub variable: Option<String>,
+    /// Scaling: the physical value of one machine unit of this output (its max value).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max: Option<Sp<f64>>,
+    /// Scaling: physical units of the variable.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub units: Option<String>,
     /// Provenance: what the element represents, as printed (e.g. a pot definition).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub definition: Option<String>,
