@@ -16,6 +16,9 @@ elements:
       - { from: P1, gain: 1 }
       - { from: P2, gain: 4 }
     ic: 0.0
+    variable: xd
+    max: 2.0
+    units: m/s
     definition: "V = x'/(2 m/s)"
     equation: "V' = -0.8 V - 2 X"
   - id: A2
@@ -23,11 +26,17 @@ elements:
     inputs:
       - { from: P3, gain: 4 }
     ic: 0.8
+    variable: x
+    max: 1.0
+    units: m
     definition: "X = x/(1 m)"
     equation: "X' = 2 V"
   - id: A3
     kind: inverter
     inputs: [{ from: A1 }]
+    variable: "-xd"
+    max: 2.0
+    units: m/s
     definition: "-V"
   - id: P1
     kind: pot

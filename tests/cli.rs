@@ -227,3 +227,97 @@ fn check_reports_ok_on_shipped_patches() {
         assert!(text(&o).contains(": ok"), "{}", text(&o));
     }
 }
+
+#[test]
+fn time_scaling_by_10_gives_the_same_traces_in_problem_time() {
+    let dir = tempfile::tempdir().unwrap();
+    let slow = dir.path().join("slow.yaml");
+    let o = anacomp(&[
+        "scale",
+        "time",
+        "patchboards/damped-oscillator.yaml",
+        "--factor",
+        "10",
+        "-o",
+        slow.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let run = |patch: &str, out: &Path| {
+        let o = anacomp(&["run", patch, "--out", out.to_str().unwrap(), "--no-png"]);
+        assert!(o.status.success(), "{}", text(&o));
+        std::fs::read_to_string(out.join("traces.csv")).unwrap()
+    };
+    let a = run("patchboards/damped-oscillator.yaml", &dir.path().join("a"));
+    let b = run(slow.to_str().unwrap(), &dir.path().join("b"));
+    assert_eq!(a.lines().count(), b.lines().count());
+    for (la, lb) in a.lines().zip(b.lines()).skip(1) {
+        let va: Vec<f64> = la.split(',').map(|v| v.parse().unwrap()).collect();
+        let vb: Vec<f64> = lb.split(',').map(|v| v.parse().unwrap()).collect();
+        for (x, y) in va.iter().zip(&vb) {
+            // The same RK4 steps in problem time; only the pot/gain factoring differs (rounding).
+            assert!((x - y).abs() < 1e-12, "{la} vs {lb} (tol 1e-12)");
+        }
+    }
+    // The slowed patch really runs 10 times longer in machine time.
+    let yaml = std::fs::read_to_string(&slow).unwrap();
+    assert!(yaml.contains("time_scale: 10"), "{yaml}");
+    assert!(yaml.contains("duration: 100"), "{yaml}");
+}
+
+#[test]
+fn suggest_rescales_to_80_percent() {
+    let o = anacomp(&[
+        "scale",
+        "suggest",
+        "patchboards/damped-oscillator.yaml",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let rows = v.as_array().unwrap();
+    // A2 (x, max 1 m) peaks at its IC 0.8 m: 1 × 0.8/0.8 = 1 m, already right.
+    let a2 = rows.iter().find(|r| r["element"] == "A2").unwrap();
+    assert_eq!(a2["suggested_max"], 1.0);
+    // A1 (x', max 2 m/s) peaks at 60.5 %: 2 × 0.605/0.8 = 1.51 → the next operator value, 2.
+    let a1 = rows.iter().find(|r| r["element"] == "A1").unwrap();
+    assert!((a1["peak"].as_f64().unwrap() - 0.6049).abs() < 1e-3);
+    assert_eq!(a1["suggested_max"], 2.0);
+}
+
+#[test]
+fn pots_prints_the_sheet() {
+    let o = anacomp(&["pots", "patchboards/damped-oscillator.yaml"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let s = text(&o);
+    assert!(s.contains("ANALOG DIAGRAM COMPONENT DEFINITIONS"), "{s}");
+    assert!(
+        s.lines().any(|l| l.starts_with("(2)")
+            && l.contains("0.5000")
+            && l.contains(" 4 ")
+            && l.contains("A2 → A1")),
+        "{s}"
+    );
+}
+
+#[test]
+fn scale_forward_and_reverse_on_the_report_sheets() {
+    let o = anacomp(&["scale", "reverse", "--json"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    // g2 recovered from pot 23 (0.514 ×10) and pot 17: the report's nominal .039.
+    assert!((v["g2"].as_f64().unwrap() - 0.039).abs() < 0.0005, "{v}");
+    let o = anacomp(&["scale", "forward", "--json"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let s11 = v["settings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["number"] == 11)
+        .unwrap();
+    assert_eq!((s11["setting"].as_f64().unwrap() * 1000.0).round(), 100.0);
+    assert_eq!(s11["gain"], 10.0);
+    let o = anacomp(&["scale", "forward", "--set", "nope=1"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).contains("no coefficient `nope`"));
+}

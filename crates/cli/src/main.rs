@@ -7,7 +7,9 @@
 
 mod check;
 mod common;
+mod pots;
 mod run;
+mod scale;
 
 use std::process::ExitCode;
 
@@ -18,7 +20,7 @@ use clap::{Parser, Subcommand};
     name = "anacomp",
     version,
     about = "A virtual analog computer: load a patchboard, run it, record its traces",
-    after_help = "Examples:\n  anacomp run patchboards/er1193-fig16.yaml --out out\n  anacomp check patchboards/er1193-fig16.yaml\n\nSee `anacomp <command> --help` for each command."
+    after_help = "Examples:\n  anacomp run patchboards/er1193-fig16.yaml --out out\n  anacomp check patchboards/er1193-fig16.yaml\n  anacomp pots patchboards/er1193-fig16.yaml\n  anacomp scale forward --set g2=0.023\n\nSee `anacomp <command> --help` for each command."
 )]
 struct Cli {
     #[command(subcommand)]
@@ -29,6 +31,8 @@ struct Cli {
 enum Command {
     Run(run::RunArgs),
     Check(check::CheckArgs),
+    Pots(pots::PotsArgs),
+    Scale(scale::ScaleArgs),
 }
 
 fn main() -> ExitCode {
@@ -36,6 +40,8 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Run(a) => run::main(a),
         Command::Check(a) => check::main(a),
+        Command::Pots(a) => pots::main(a),
+        Command::Scale(a) => scale::main(a),
     };
     match result {
         Ok(code) => code,

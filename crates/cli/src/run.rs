@@ -196,7 +196,9 @@ fn resolve_method(a: &RunArgs, net: &Netlist) -> anyhow::Result<Integrator> {
     Ok(match method {
         MethodArg::Rk4 => {
             if a.rtol.is_some() || a.atol.is_some() {
-                return Err(bad("--rtol and --atol apply to dopri5; rk4 takes --dt".into()));
+                return Err(bad(
+                    "--rtol and --atol apply to dopri5; rk4 takes --dt".into()
+                ));
             }
             Integrator::Rk4 {
                 dt: a.dt.unwrap_or(def_dt),

@@ -440,7 +440,9 @@ pub fn validate(
                                 .element(owner)
                                 .hint("give [x, y] pairs with x increasing"),
                             );
-                        } else if pts.windows(2).any(|w| w[1].0.partial_cmp(&w[0].0) != Some(std::cmp::Ordering::Greater)) {
+                        } else if pts.windows(2).any(|w| {
+                            w[1].0.partial_cmp(&w[0].0) != Some(std::cmp::Ordering::Greater)
+                        }) {
                             cx.err(
                                 Diagnostic::error(
                                     "bad-table",
@@ -540,9 +542,15 @@ pub fn validate(
                     if let Some(m) = &e.max {
                         if !(m.value > 0.0 && m.value.is_finite()) {
                             cx.err(
-                                Diagnostic::error("bad-value", format!("max {} must be positive", m.value), m.loc)
-                                    .element(owner)
-                                    .hint("max is the physical value of one machine unit of this output"),
+                                Diagnostic::error(
+                                    "bad-value",
+                                    format!("max {} must be positive", m.value),
+                                    m.loc,
+                                )
+                                .element(owner)
+                                .hint(
+                                    "max is the physical value of one machine unit of this output",
+                                ),
                             );
                         }
                     }
@@ -575,8 +583,15 @@ pub fn validate(
                 continue;
             };
             // A channel without its own scale takes the scale of the output it records.
-            let el_scale = elements.get(id.index()).and_then(|e: &Element| e.scale.clone());
-            let max = c.max.as_ref().map(|m| m.value).or(el_scale.as_ref().map(|s| s.max)).unwrap_or(1.0);
+            let el_scale = elements
+                .get(id.index())
+                .and_then(|e: &Element| e.scale.clone());
+            let max = c
+                .max
+                .as_ref()
+                .map(|m| m.value)
+                .or(el_scale.as_ref().map(|s| s.max))
+                .unwrap_or(1.0);
             if let Some(m) = &c.max {
                 if !(m.value > 0.0 && m.value.is_finite()) {
                     cx.err(
@@ -608,7 +623,10 @@ pub fn validate(
                 units: c
                     .units
                     .clone()
-                    .or(el_scale.as_ref().filter(|s| c.max.is_none() && !s.units.is_empty()).map(|s| s.units.clone()))
+                    .or(el_scale
+                        .as_ref()
+                        .filter(|s| c.max.is_none() && !s.units.is_empty())
+                        .map(|s| s.units.clone()))
                     .unwrap_or_else(|| "MU".to_string()),
                 max,
                 per_division: c.per_division.as_ref().map(|p| p.value),

@@ -11,6 +11,6 @@ mod machine;
 mod model;
 
 pub use diagnostic::{Diagnostic, Loc, Severity, SourceFile};
-pub use load::{load_file, load_str, LoadError, ParseError, Patch, MAX_PATCH_BYTES};
+pub use load::{load_file, load_str, to_yaml, LoadError, ParseError, Patch, MAX_PATCH_BYTES};
 pub use machine::{MachineProfile, PRESETS};
 pub use model::*;

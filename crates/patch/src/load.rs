@@ -95,7 +95,9 @@ pub fn load_file(path: &Path) -> Result<Patch, LoadError> {
             let line = good.iter().filter(|&&b| b == b'\n').count() as u32 + 1;
             let col = good.iter().rev().take_while(|&&b| b != b'\n').count() as u32 + 1;
             let text = String::from_utf8_lossy(e.as_bytes()).into_owned();
-            return Err(LoadError::parse(SourceFile::new(name, text), Diagnostic::error(
+            return Err(LoadError::parse(
+                SourceFile::new(name, text),
+                Diagnostic::error(
                     "not-utf8",
                     "the file is not UTF-8 text, so it is not a patch file",
                     Loc { line, col },
@@ -284,5 +286,48 @@ mod tests {
             load_str("big.yaml", &big),
             Err(LoadError::TooLarge { .. })
         ));
+    }
+}
+
+/// Writes a patch back as YAML (for passes that generate patches: time
+/// scaling, settings, the adjoint). Locations are not written; reloading the
+/// text gives the same patch with fresh locations.
+pub fn to_yaml(file: &PatchFile) -> Result<String, String> {
+    serde_saphyr::to_string(file).map_err(|e| e.to_string())
+}
+
+#[cfg(test)]
+mod yaml_out_tests {
+    use super::*;
+
+    #[test]
+    fn written_yaml_reloads_to_the_same_patch() {
+        let text = "title: t\nsource: s\nmachine: { preset: er1193 }\nelements:\n  - { id: R, kind: reference, value: 1 }\n  - { id: P, kind: pot, number: 3, setting: 0.25, input: R, definition: \"a: b\" }\n  - { id: A, kind: integrator, ic: 0.5, inputs: [{ from: P, gain: 4 }] }\nrun: { dt: 0.01, modes: [{ mode: op, duration: 2 }] }\n";
+        let p = load_str("t.yaml", text).unwrap();
+        let out = to_yaml(&p.file).unwrap();
+        let q = load_str("out.yaml", &out).unwrap_or_else(|e| panic!("{e}\n{out}"));
+        assert_eq!(
+            to_yaml(&q.file).unwrap(),
+            out,
+            "write → load → write is stable"
+        );
+        assert_eq!(
+            q.file.elements.value[1].value.definition.as_deref(),
+            Some("a: b")
+        );
+        assert_eq!(
+            q.file.elements.value[2]
+                .value
+                .inputs
+                .as_ref()
+                .unwrap()
+                .value[0]
+                .value
+                .gain
+                .as_ref()
+                .unwrap()
+                .value,
+            4.0
+        );
     }
 }

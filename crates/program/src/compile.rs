@@ -290,7 +290,10 @@ impl Program {
                         Some(flat)
                     }
                     None => {
-                        return Err(CompileError::SingularLoop { cycle: name, element: net.elements[members[0]].name.clone() })
+                        return Err(CompileError::SingularLoop {
+                            cycle: name,
+                            element: net.elements[members[0]].name.clone(),
+                        })
                     }
                 }
             } else {

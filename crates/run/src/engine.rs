@@ -144,7 +144,11 @@ impl Watch {
                 };
                 self.latched[i] = Some(tc);
                 // Several outputs may cross in one step: the halt names the earliest.
-                if !new || self.first_new.is_some_and(|j| self.latched[j].is_some_and(|tj| tc < tj)) {
+                if !new
+                    || self
+                        .first_new
+                        .is_some_and(|j| self.latched[j].is_some_and(|tj| tc < tj))
+                {
                     self.first_new = Some(i);
                 }
                 new = true;
@@ -234,7 +238,10 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
     let mut stats = RunStats::default();
     let mut next_sample = 0usize;
     let mut halted: Option<(f64, String)> = None;
-    let eval_err = |time: f64, error: EvalError| RunError::Eval { time: time / ts, error };
+    let eval_err = |time: f64, error: EvalError| RunError::Eval {
+        time: time / ts,
+        error,
+    };
 
     let tick_of = |t: f64| ((t / clock) * (1.0 + 1e-12) + 1e-9).floor().max(0.0) as u64;
     let set_noise = |ws: &mut Workspace, t: f64| {

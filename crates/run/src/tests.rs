@@ -227,10 +227,22 @@ fn overload_latched_at_analytic_crossing() {
         }
         s => panic!("expected a halt, got {s:?}"),
     }
-    let (t_last, x_last) = (*halted.time.last().unwrap(), *halted.trace("X").unwrap().last().unwrap());
-    assert!((t_last - want).abs() < dt, "the trace ends at the halt: {t_last}");
-    assert!((x_last - 1.0).abs() < 1e-3, "at the halt X is at the limit: {x_last}");
-    assert!(halted.time.windows(2).all(|w| w[1] > w[0]), "sample times increase");
+    let (t_last, x_last) = (
+        *halted.time.last().unwrap(),
+        *halted.trace("X").unwrap().last().unwrap(),
+    );
+    assert!(
+        (t_last - want).abs() < dt,
+        "the trace ends at the halt: {t_last}"
+    );
+    assert!(
+        (x_last - 1.0).abs() < 1e-3,
+        "at the halt X is at the limit: {x_last}"
+    );
+    assert!(
+        halted.time.windows(2).all(|w| w[1] > w[0]),
+        "sample times increase"
+    );
 }
 
 #[test]

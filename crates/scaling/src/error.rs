@@ -14,6 +14,9 @@ use std::fmt;
 /// Everything that can go wrong in this crate.
 #[derive(Debug, thiserror::Error)]
 pub enum ScalingError {
+    /// A scaling pass could not rewrite a patch.
+    #[error(transparent)]
+    Pass(#[from] crate::patch_pass::PassError),
     /// A sheet could not be read from disk.
     #[error("cannot read {path}: {source}")]
     Io {

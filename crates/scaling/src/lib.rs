@@ -28,6 +28,7 @@ pub mod forward;
 pub mod gain;
 pub mod max_values;
 pub mod monomial;
+pub mod patch_pass;
 pub mod pots;
 pub mod reverse;
 mod sheet_io;
@@ -47,6 +48,7 @@ pub use max_values::{
     NICE_MANTISSAS, TARGET_PEAK,
 };
 pub use monomial::Monomial;
+pub use patch_pass::{apply_settings, time_scale_patch, PassError};
 pub use pots::{Pot, PotExpression, PotSheet, PotStatus, PrintedNumber, Sign};
 pub use reverse::{reverse, PotFit, Reverse};
 pub use time_scale::{integrator_gain_multiplier, time_multiplier, TimeScale};

@@ -1,0 +1,340 @@
+//! `anacomp scale`: amplitude and time scaling from max-value tables and pot
+//! sheets, both ways, and the operator's rescaling after a run.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anacomp_run::{Record, RunOptions};
+use anacomp_scaling::{
+    apply_settings, forward, reverse, round_up_nice, time_scale_patch, CoefficientSheet, GainRule,
+    MaxValues, PotSheet, TimeScale,
+};
+use anyhow::Context;
+use clap::{Args, Subcommand};
+use serde::Serialize;
+
+use crate::common::{self, InputError};
+
+/// Scale a problem onto the machine, or read a machine setup back.
+#[derive(Args)]
+#[command(
+    after_help = "Examples:\n  anacomp scale forward                       # the report's sheets → pot settings and gains\n  anacomp scale forward --set g2=0.023 --patch patchboards/er1193-fig16.yaml -o fig16-g2.yaml\n  anacomp scale reverse                       # pot sheet + max values → physical coefficients\n  anacomp scale time patchboards/damped-oscillator.yaml --factor 10 -o slow.yaml\n  anacomp scale suggest patchboards/er1193-fig16.yaml   # new max values from a run's peaks"
+)]
+pub struct ScaleArgs {
+    #[command(subcommand)]
+    pub command: ScaleCommand,
+}
+
+#[derive(Args, Clone)]
+pub struct Sheets {
+    /// The pot sheet.
+    #[arg(long, default_value = "scaling/er1193-pots.yaml")]
+    pub pots: PathBuf,
+    /// The max-value table.
+    #[arg(long, default_value = "scaling/er1193-max-values.yaml")]
+    pub max: PathBuf,
+}
+
+#[derive(Subcommand)]
+pub enum ScaleCommand {
+    /// Physical coefficients + max values → pot settings and input gains.
+    Forward {
+        #[command(flatten)]
+        sheets: Sheets,
+        /// The physical coefficients.
+        #[arg(long, default_value = "scaling/er1193-coefficients.yaml")]
+        coefficients: PathBuf,
+        /// Override a coefficient, e.g. g2=0.023 (repeatable).
+        #[arg(long = "set", value_name = "SYMBOL=VALUE")]
+        set: Vec<String>,
+        /// Write the settings into this patch's pots (matched by number)...
+        #[arg(long, requires = "output")]
+        patch: Option<PathBuf>,
+        /// ...and save the result here.
+        #[arg(short = 'o', long = "output")]
+        output: Option<PathBuf>,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Pot sheet + max values → physical coefficients.
+    Reverse {
+        #[command(flatten)]
+        sheets: Sheets,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Rescale time by a factor (machine seconds per problem second).
+    Time {
+        /// The patch file.
+        patch: PathBuf,
+        /// β: machine seconds per problem second (10 runs ten times slower).
+        #[arg(long)]
+        factor: f64,
+        #[arg(short = 'o', long = "output")]
+        output: PathBuf,
+    },
+    /// Run a patch and propose max values so every amplifier peaks near 80 % of reference.
+    Suggest {
+        /// The patch file (amplifiers need `max:` to be rescaled).
+        patch: PathBuf,
+        /// Problem time to run.
+        #[arg(long)]
+        until: Option<f64>,
+        /// Target peak as a fraction of reference.
+        #[arg(long, default_value_t = 0.8)]
+        target: f64,
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+fn input<E: std::fmt::Display>(e: E) -> anyhow::Error {
+    InputError(format!("error: {e}")).into()
+}
+
+fn load_sheets(s: &Sheets) -> anyhow::Result<(PotSheet, MaxValues)> {
+    Ok((
+        PotSheet::load(&s.pots).map_err(input)?,
+        MaxValues::load(&s.max).map_err(input)?,
+    ))
+}
+
+/// Writes a generated patch after checking that it loads and validates.
+pub fn write_patch(file: &anacomp_patch::PatchFile, output: &Path) -> anyhow::Result<()> {
+    let text =
+        anacomp_patch::to_yaml(file).map_err(|e| anyhow::anyhow!("cannot write YAML: {e}"))?;
+    let name = output.display().to_string();
+    let reloaded = anacomp_patch::load_str(&name, &text)
+        .map_err(|e| anyhow::anyhow!("generated patch does not reload (a bug): {e}"))?;
+    anacomp_netlist::validate(&reloaded, Default::default())
+        .map_err(|e| anyhow::anyhow!("generated patch does not validate (a bug): {e}"))?;
+    anacomp_recorder::write_atomic(output, text.as_bytes())?;
+    Ok(())
+}
+
+#[derive(Serialize)]
+struct SuggestRow {
+    element: String,
+    variable: Option<String>,
+    units: String,
+    max: Option<f64>,
+    peak: f64,
+    suggested_max: Option<f64>,
+}
+
+pub fn main(a: ScaleArgs) -> anyhow::Result<ExitCode> {
+    match a.command {
+        ScaleCommand::Forward {
+            sheets,
+            coefficients,
+            set,
+            patch,
+            output,
+            json,
+        } => {
+            let (sheet, max) = load_sheets(&sheets)?;
+            let mut coeffs = CoefficientSheet::load(&coefficients)
+                .map_err(input)?
+                .coefficients();
+            for s in &set {
+                let (k, v) = s
+                    .split_once('=')
+                    .ok_or_else(|| input(format!("--set {s}: expected SYMBOL=VALUE")))?;
+                let v: f64 = v
+                    .trim()
+                    .parse()
+                    .map_err(|_| input(format!("--set {s}: {v} is not a number")))?;
+                if coeffs.get(k.trim()).is_none() {
+                    return Err(input(format!(
+                        "--set {s}: no coefficient `{k}` in {}; known: {}",
+                        coefficients.display(),
+                        coeffs.iter().map(|(k, _)| k).collect::<Vec<_>>().join(", ")
+                    )));
+                }
+                coeffs.insert(k.trim(), v);
+            }
+            let res = forward(&sheet, &coeffs, &max, &GainRule::er1193()).map_err(input)?;
+            if json {
+                #[derive(Serialize)]
+                struct Row {
+                    number: u32,
+                    setting: f64,
+                    gain: f64,
+                    value: f64,
+                    low: bool,
+                }
+                let rows: Vec<Row> = res
+                    .settings
+                    .iter()
+                    .map(|s| Row {
+                        number: s.number,
+                        setting: s.setting,
+                        gain: s.gain,
+                        value: s.value,
+                        low: s.low,
+                    })
+                    .collect();
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&serde_json::json!({
+                        "settings": rows,
+                        "unsettable": res.unsettable.iter().map(|u| serde_json::json!({"number": u.number, "value": u.value, "needed_gain": u.needed_gain})).collect::<Vec<_>>(),
+                    }))?
+                );
+            } else {
+                println!(
+                    "{:<6} {:>9} {:>5} {:>12}  printed",
+                    "POT", "SETTING", "GAIN", "COEF×RATIO"
+                );
+                for s in &res.settings {
+                    let pot = sheet.pot(s.number);
+                    let printed = pot
+                        .map(|p| format!("{} ×{}", p.setting_printed.trim(), p.gain_printed.trim()))
+                        .unwrap_or_default();
+                    println!(
+                        "{:<6} {:>9.4} {:>5} {:>12.5}  {printed}{}",
+                        format!("({})", s.number),
+                        s.setting,
+                        s.gain,
+                        s.value,
+                        if s.low { "  (low setting)" } else { "" }
+                    );
+                }
+                for u in &res.unsettable {
+                    println!(
+                        "{:<6} CANNOT BE SET: needs gain {:.2} > {} offered",
+                        format!("({})", u.number),
+                        u.needed_gain,
+                        u.max_gain
+                    );
+                }
+            }
+            if let (Some(p), Some(o)) = (patch, output) {
+                let l = common::load(&p, false)?;
+                let loaded = anacomp_patch::load_file(&p).map_err(input)?;
+                let (file, changed) = apply_settings(&loaded.file, &l.net, &res).map_err(input)?;
+                write_patch(&file, &o)?;
+                eprintln!(
+                    "wrote {} ({} pots set from the forward pass)",
+                    o.display(),
+                    changed.len()
+                );
+            }
+        }
+        ScaleCommand::Reverse { sheets, json } => {
+            let (sheet, max) = load_sheets(&sheets)?;
+            let rev = reverse(&sheet, &max).map_err(input)?;
+            if json {
+                let map: serde_json::Map<String, serde_json::Value> = rev
+                    .coefficients
+                    .iter()
+                    .map(|(k, v)| (k.to_string(), serde_json::json!(v)))
+                    .collect();
+                println!("{}", serde_json::to_string_pretty(&map)?);
+            } else {
+                println!("{:<24} {:>14}", "COEFFICIENT", "VALUE");
+                for (k, v) in rev.coefficients.iter() {
+                    println!("{k:<24} {v:>14.6e}");
+                }
+                let bad: Vec<_> = rev
+                    .fits
+                    .iter()
+                    .filter(|f| f.used && f.normalized_residual > 1.0)
+                    .collect();
+                println!();
+                if bad.is_empty() {
+                    println!("every used pot is reproduced within its printed precision");
+                } else {
+                    for f in bad {
+                        println!(
+                            "pot {}: fitted {:?} vs printed, {:.2} half-digits off",
+                            f.number, f.fitted_setting, f.normalized_residual
+                        );
+                    }
+                }
+            }
+        }
+        ScaleCommand::Time {
+            patch,
+            factor,
+            output,
+        } => {
+            let ts = TimeScale::new(factor).map_err(input)?;
+            let l = common::load(&patch, false)?;
+            let loaded = anacomp_patch::load_file(&patch).map_err(input)?;
+            let file = time_scale_patch(&loaded.file, &l.net, ts).map_err(input)?;
+            write_patch(&file, &output)?;
+            println!(
+                "wrote {} (time scale ×{factor}: integrator gains ÷{factor}, run times ×{factor})",
+                output.display()
+            );
+        }
+        ScaleCommand::Suggest {
+            patch,
+            until,
+            target,
+            json,
+        } => {
+            if !(target > 0.0 && target <= 1.0) {
+                return Err(input("--target must be in (0, 1]"));
+            }
+            let l = common::load(&patch, false)?;
+            let prog = common::compile(&l)?;
+            let run = anacomp_run::run(
+                &l.net,
+                &prog,
+                &RunOptions {
+                    until,
+                    record: Record::Slots(vec![]),
+                    ..RunOptions::default()
+                },
+            )
+            .with_context(|| format!("running {}", patch.display()))?;
+            let rows: Vec<SuggestRow> = run
+                .peaks
+                .iter()
+                .map(|p| {
+                    let e = l
+                        .net
+                        .element(l.net.find(&p.element).expect("peak of an element"));
+                    let s = e.scale.as_ref();
+                    SuggestRow {
+                        element: p.element.clone(),
+                        variable: s.and_then(|s| s.variable.clone()),
+                        units: s.map(|s| s.units.clone()).unwrap_or_default(),
+                        max: s.map(|s| s.max),
+                        peak: p.peak,
+                        suggested_max: s
+                            .filter(|_| p.peak > 0.0)
+                            .map(|s| round_up_nice(s.max * p.peak / target)),
+                    }
+                })
+                .collect();
+            if json {
+                println!("{}", serde_json::to_string_pretty(&rows)?);
+            } else {
+                println!(
+                    "{:<10} {:<10} {:>12} {:>8} {:>14}  units",
+                    "element", "variable", "max now", "peak", "suggested max"
+                );
+                for r in &rows {
+                    println!(
+                        "{:<10} {:<10} {:>12} {:>7.1}% {:>14}  {}",
+                        r.element,
+                        r.variable.as_deref().unwrap_or("—"),
+                        r.max.map(|m| format!("{m}")).unwrap_or_else(|| "—".into()),
+                        100.0 * r.peak,
+                        r.suggested_max
+                            .map(|m| format!("{m}"))
+                            .unwrap_or_else(|| "—".into()),
+                        r.units
+                    );
+                }
+                println!();
+                println!("Suggested max values put each amplifier's peak between {:.0} % and {:.0} % of reference.", 50.0 * target, 100.0 * target);
+                println!("After changing max values, recompute the pots that use them: anacomp scale forward.");
+            }
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
