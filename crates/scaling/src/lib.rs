@@ -48,7 +48,7 @@ pub use max_values::{
     NICE_MANTISSAS, TARGET_PEAK,
 };
 pub use monomial::Monomial;
-pub use patch_pass::{apply_settings, time_scale_patch, PassError};
+pub use patch_pass::{apply_settings, rescale_amplitudes, time_scale_patch, PassError};
 pub use pots::{Pot, PotExpression, PotSheet, PotStatus, PrintedNumber, Sign};
 pub use reverse::{reverse, PotFit, Reverse};
 pub use time_scale::{integrator_gain_multiplier, time_multiplier, TimeScale};

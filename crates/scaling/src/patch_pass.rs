@@ -25,6 +25,12 @@ pub enum PassError {
         needed: f64,
         max_gain: f64,
     },
+    #[error("no element `{id}` to rescale")]
+    NoSuchElement { id: String },
+    #[error("rescale factor {factor} of `{id}` must be a positive number")]
+    BadFactor { id: String, factor: f64 },
+    #[error("function generator `{id}` is driven by a rescaled signal; a nonlinear element cannot be rescaled through")]
+    ThroughFunction { id: String },
     #[error("pot {number} of the sheet has no pot with that number in the patch")]
     NoSuchPot { number: u32 },
     #[error("pot {id} (number {number}) feeds no amplifier input, so its gain cannot be set")]
@@ -45,23 +51,21 @@ fn gain_for(gains: &[f64], coefficient: f64) -> Option<f64> {
         .find(|&g| coefficient <= g * (1.0 + 1e-12))
 }
 
-/// Rescales time by β (machine seconds per problem second): every integrator
-/// input's effective gain is divided by β — through the input gain when the
-/// machine offers the new one, else through the pot feeding that input (when
-/// it feeds nothing else), else through a new pot inserted for the purpose —
-/// and every time of the run is multiplied by β. Time bases run 1/β as fast
-/// and noise intensities grow by β, so that integrated noise keeps its
-/// variance in problem time. The result gives the same traces in problem time.
-pub fn time_scale_patch(
-    file: &PatchFile,
+/// Multiplies the effective gain of every amplifier input by `factor(v, k)`
+/// (v the consuming amplifier's element index, k the input's index): through
+/// the input gain when the machine offers the new one, else through the pot
+/// feeding that input (when it feeds nothing else), else through a new pot
+/// inserted for the purpose, with parallel inputs when one input cannot carry
+/// it. `why` goes into the notes of the pots it touches.
+fn rewire_inputs(
+    out: &mut PatchFile,
     net: &Netlist,
-    ts: TimeScale,
-) -> Result<PatchFile, ScalingError> {
-    let beta = ts.beta();
+    factor: &dyn Fn(usize, usize) -> f64,
+    why: &str,
+) -> Result<(), ScalingError> {
     let gains = &net.machine.gains;
     let max_gain = gains.iter().copied().fold(0.0, f64::max);
-    let mut out = file.clone();
-    // How many amplifier inputs each element's output feeds.
+    // How many inputs each element's output feeds.
     let mut uses = vec![0usize; net.elements.len()];
     for e in &net.elements {
         for s in e.kind.sources() {
@@ -70,28 +74,27 @@ pub fn time_scale_patch(
     }
     let mut new_pots: Vec<Sp<ElementSpec>> = Vec::new();
     let specs = &mut out.elements.value;
-    let n_specs = specs.len();
-    for i in 0..n_specs {
-        if !matches!(net.elements[i].kind, ElementKind::Integrator { .. }) {
-            if matches!(net.elements[i].kind, ElementKind::TimeBase { .. }) {
-                let rate = net.elements[i].kind.clone();
-                if let ElementKind::TimeBase { rate, .. } = rate {
-                    specs[i].value.rate = Some(Sp::new(rate / beta));
-                }
-            }
-            if let ElementKind::Noise { intensity, .. } = net.elements[i].kind {
-                specs[i].value.intensity = Some(Sp::new(intensity * beta));
-            }
+    for i in 0..net.elements.len() {
+        if !matches!(
+            net.elements[i].kind,
+            ElementKind::Integrator { .. }
+                | ElementKind::Summer { .. }
+                | ElementKind::Inverter { .. }
+        ) {
             continue;
         }
         let owner = specs[i].value.id.value.clone();
         let Some(inputs) = specs[i].value.inputs.clone() else {
             continue;
         };
+        let factors: Vec<f64> = (0..inputs.value.len()).map(|k| factor(i, k)).collect();
+        if factors.iter().all(|&f| f == 1.0) {
+            continue;
+        }
         let mut rewired: Vec<Sp<InputSpec>> = Vec::new();
         for (k, inp) in inputs.value.iter().enumerate() {
             let g = inp.value.gain.as_ref().map(|g| g.value).unwrap_or(1.0);
-            let target = g / beta;
+            let target = g * factors[k];
             let src_name = inp.value.from.value.clone();
             if offered(gains, target) {
                 rewired.push(Sp::new(InputSpec::new(src_name, target)));
@@ -102,12 +105,7 @@ pub fn time_scale_patch(
                 ElementKind::Pot { setting, .. } if uses[src.index()] == 1 => Some(setting),
                 _ => None,
             };
-            let (from, coefficient, pot_setting_slot) = match src_pot {
-                // Fold the factor into the pot that feeds only this input.
-                Some(setting) => (src_name.clone(), setting * target, Some(src.index())),
-                None => (src_name.clone(), target, None),
-            };
-            // Split into parallel inputs when one input cannot carry it.
+            let coefficient = src_pot.map(|s| s * target).unwrap_or(target);
             let n_parallel = (coefficient / max_gain).ceil().max(1.0) as usize;
             if n_parallel > 8 {
                 return Err(PassError::GainTooLarge {
@@ -121,29 +119,27 @@ pub fn time_scale_patch(
             let per = coefficient / n_parallel as f64;
             let g2 = gain_for(gains, per).expect("per ≤ max gain");
             let setting = per / g2;
-            let feed = match pot_setting_slot {
-                Some(slot) => {
+            let feed = match src_pot {
+                Some(old) => {
+                    let slot = src.index();
                     specs[slot].value.setting = Some(Sp::new(setting));
-                    let note = format!(
-                        "time scaling β = {beta}: setting {} → {setting}",
-                        src_pot.unwrap_or_default()
-                    );
+                    let note = format!("{why}: setting {old} → {setting}");
                     specs[slot].value.note = Some(match &specs[slot].value.note {
                         Some(n) => format!("{n}; {note}"),
                         None => note,
                     });
-                    from
+                    src_name
                 }
-                None if (setting - 1.0).abs() <= 1e-12 => from,
+                None if (setting - 1.0).abs() <= 1e-12 => src_name,
                 None => {
-                    let id = format!("{owner}.ts{k}");
+                    let id = format!("{owner}.k{k}");
                     new_pots.push(Sp::new(ElementSpec {
                         id: Sp::new(id.clone()),
                         kind: Sp::new("pot".into()),
-                        input: Some(Sp::new(from)),
+                        input: Some(Sp::new(src_name)),
                         setting: Some(Sp::new(setting)),
-                        definition: Some(format!("1/β time-scale factor on input {k} of {owner}")),
-                        note: Some(format!("inserted by time scaling β = {beta}")),
+                        definition: Some(format!("scale factor on input {k} of {owner}")),
+                        note: Some(format!("inserted by {why}")),
                         ..ElementSpec::default()
                     }));
                     id
@@ -156,6 +152,39 @@ pub fn time_scale_patch(
         specs[i].value.inputs = Some(Sp::new(rewired));
     }
     specs.extend(new_pots);
+    Ok(())
+}
+
+/// Rescales time by β (machine seconds per problem second): every integrator
+/// input's effective gain is divided by β and every time of the run is
+/// multiplied by β. Time bases run 1/β as fast and noise intensities grow by
+/// β, so that integrated noise keeps its variance in problem time. The result
+/// gives the same traces in problem time.
+pub fn time_scale_patch(
+    file: &PatchFile,
+    net: &Netlist,
+    ts: TimeScale,
+) -> Result<PatchFile, ScalingError> {
+    let beta = ts.beta();
+    let mut out = file.clone();
+    for (i, e) in net.elements.iter().enumerate() {
+        match e.kind {
+            ElementKind::TimeBase { rate, .. } => {
+                out.elements.value[i].value.rate = Some(Sp::new(rate / beta))
+            }
+            ElementKind::Noise { intensity, .. } => {
+                out.elements.value[i].value.intensity = Some(Sp::new(intensity * beta))
+            }
+            _ => {}
+        }
+    }
+    let is_integrator = |i: usize| matches!(net.elements[i].kind, ElementKind::Integrator { .. });
+    rewire_inputs(
+        &mut out,
+        net,
+        &|i, _| if is_integrator(i) { 1.0 / beta } else { 1.0 },
+        &format!("time scaling β = {beta}"),
+    )?;
     let run = out.run.get_or_insert_with(|| Sp::new(Default::default()));
     let r = &mut run.value;
     let cfg = &net.run;
@@ -179,6 +208,121 @@ pub fn time_scale_patch(
         Some(n) => format!("{n}\n{what}"),
         None => what,
     });
+    Ok(out)
+}
+
+/// Amplitude rescaling: multiplies the output of each listed amplifier by
+/// its factor s (its new machine value is s × the old, so its max value is
+/// divided by s). Every input of an amplifier v from a signal u is scaled by
+/// s_v / s_u, where a pot or multiplier carries the scale of what feeds it
+/// (a multiplier the product of both), and sources (references, noise, time
+/// bases) have scale 1. ICs and `max:` follow. The machine computes the same
+/// problem, with each amplifier nearer its best range.
+pub fn rescale_amplitudes(
+    file: &PatchFile,
+    net: &Netlist,
+    factors: &[(String, f64)],
+) -> Result<PatchFile, ScalingError> {
+    let n = net.elements.len();
+    let mut s_amp = vec![1.0f64; n];
+    for (name, f) in factors {
+        let id = net
+            .find(name)
+            .ok_or_else(|| PassError::NoSuchElement { id: name.clone() })?;
+        if !(f.is_finite() && *f > 0.0) {
+            return Err(PassError::BadFactor {
+                id: name.clone(),
+                factor: *f,
+            }
+            .into());
+        }
+        s_amp[id.index()] = *f;
+    }
+    // Effective scale of every signal, following pots and multipliers.
+    fn eff(
+        net: &Netlist,
+        s_amp: &[f64],
+        i: usize,
+        memo: &mut Vec<Option<f64>>,
+        depth: usize,
+    ) -> Result<f64, PassError> {
+        if let Some(v) = memo[i] {
+            return Ok(v);
+        }
+        let e = &net.elements[i];
+        let v = match &e.kind {
+            ElementKind::Summer { .. }
+            | ElementKind::Inverter { .. }
+            | ElementKind::Integrator { .. } => s_amp[i],
+            ElementKind::Pot { input, .. } if depth < 10_000 => {
+                eff(net, s_amp, input.index(), memo, depth + 1)?
+            }
+            ElementKind::Multiplier { a, b } if depth < 10_000 => {
+                eff(net, s_amp, a.index(), memo, depth + 1)?
+                    * eff(net, s_amp, b.index(), memo, depth + 1)?
+            }
+            ElementKind::Function { input, .. } => {
+                if eff(net, s_amp, input.index(), memo, depth + 1)? != 1.0 {
+                    return Err(PassError::ThroughFunction { id: e.name.clone() });
+                }
+                1.0
+            }
+            _ => 1.0,
+        };
+        memo[i] = Some(v);
+        Ok(v)
+    }
+    let mut memo = vec![None; n];
+    let mut s_eff = vec![1.0; n];
+    for (i, s) in s_eff.iter_mut().enumerate() {
+        *s = eff(net, &s_amp, i, &mut memo, 0)?;
+    }
+    let mut out = file.clone();
+    let sources: Vec<Vec<usize>> = net
+        .elements
+        .iter()
+        .map(|e| e.kind.sources().iter().map(|s| s.index()).collect())
+        .collect();
+    rewire_inputs(
+        &mut out,
+        net,
+        &|v, k| s_amp[v] / s_eff[sources[v][k]],
+        "amplitude rescaling",
+    )?;
+    for (i, e) in net.elements.iter().enumerate() {
+        if s_amp[i] == 1.0 {
+            continue;
+        }
+        let spec = &mut out.elements.value[i].value;
+        if let ElementKind::Integrator {
+            ic: anacomp_netlist::Ic::Value(v),
+            ..
+        } = e.kind
+        {
+            spec.ic = Some(Sp::new(v * s_amp[i]));
+        }
+        if let Some(m) = &e.scale {
+            spec.max = Some(Sp::new(m.max / s_amp[i]));
+        }
+    }
+    // Recorder channels keep their physical meaning.
+    if let Some(rec) = out.recorder.as_mut() {
+        for ch in rec.channels.iter_mut() {
+            if let Some(id) = net.find(&ch.value.signal.value) {
+                let f = s_eff[id.index()];
+                if f != 1.0 {
+                    let old = ch
+                        .value
+                        .max
+                        .as_ref()
+                        .map(|m| m.value)
+                        .or(net.element(id).scale.as_ref().map(|s| s.max))
+                        .unwrap_or(1.0);
+                    ch.value.max = Some(Sp::new(old / f));
+                }
+            }
+        }
+    }
     Ok(out)
 }
 
