@@ -5,6 +5,7 @@
 //! would not converge, an output that could not be written); 2 the patch or
 //! the command line is wrong; 3 the run was halted on an overload.
 
+mod adjoint;
 mod check;
 mod common;
 mod pots;
@@ -33,6 +34,7 @@ enum Command {
     Check(check::CheckArgs),
     Pots(pots::PotsArgs),
     Scale(scale::ScaleArgs),
+    Adjoint(adjoint::AdjointArgs),
 }
 
 fn main() -> ExitCode {
@@ -42,6 +44,7 @@ fn main() -> ExitCode {
         Command::Check(a) => check::main(a),
         Command::Pots(a) => pots::main(a),
         Command::Scale(a) => scale::main(a),
+        Command::Adjoint(a) => adjoint::main(a),
     };
     match result {
         Ok(code) => code,

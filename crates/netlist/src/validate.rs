@@ -243,7 +243,7 @@ pub fn validate(
                                 Diagnostic::error(
                                     "gain-not-offered",
                                     format!(
-                                        "the inputs of a {kind} have no gain resistor (got gain {gain})"
+                                        "{kind} inputs have no gain resistor (got gain {gain})"
                                     ),
                                     gloc,
                                 )

@@ -149,6 +149,15 @@ fn rewire_inputs(
                 rewired.push(Sp::new(InputSpec::new(feed.clone(), g2)));
             }
         }
+        // An inverter is a unit-gain summer: with another gain or more inputs it becomes one.
+        if specs[i].value.kind.value == "inverter"
+            && (rewired.len() != 1
+                || rewired
+                    .iter()
+                    .any(|r| r.value.gain.as_ref().is_some_and(|g| g.value != 1.0)))
+        {
+            specs[i].value.kind = Sp::new("summer".into());
+        }
         specs[i].value.inputs = Some(Sp::new(rewired));
     }
     specs.extend(new_pots);

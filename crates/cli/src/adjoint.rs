@@ -1,0 +1,97 @@
+//! `anacomp adjoint`: write the modified adjoint patch of a linear patch.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anacomp_adjoint::Request;
+use clap::Args;
+
+use crate::common::{self, InputError};
+use crate::scale::write_patch;
+
+/// Build the modified adjoint patch by the report's six reversal rules.
+#[derive(Args)]
+#[command(
+    after_help = "Examples:\n  anacomp adjoint patchboards/er1193-fig1.yaml --input VW --output BM --t2 10 -o fig1-adjoint.yaml\n  anacomp adjoint patchboards/er1193-fig16.yaml --input I --output BM --mean-square -o fig16-bm.yaml\n  anacomp run fig1-adjoint.yaml          # its W channel is W(t2, t2 − t̄) against t̄\n\nThe generated patch is an ordinary patch: it loads, runs, prints its pots and can be fed to\nevery command. Every element records the original element and the rule that produced it."
+)]
+pub struct AdjointArgs {
+    /// The patch file (YAML).
+    pub patch: PathBuf,
+    /// The element where the input enters (a noise generator or reference).
+    #[arg(long)]
+    pub input: String,
+    /// The amplifier whose output is of interest.
+    #[arg(long)]
+    pub output: String,
+    /// Observation time t2, problem seconds (default: the patch's run length).
+    #[arg(long)]
+    pub t2: Option<f64>,
+    /// Also square and integrate W, so one run gives the mean square at t2 (eq. 12).
+    #[arg(long)]
+    pub mean_square: bool,
+    /// Keep the original amplitudes (no trial run and rescaling).
+    #[arg(long)]
+    pub raw: bool,
+    /// Where to write the adjoint patch.
+    #[arg(short = 'o', long = "output-file", value_name = "ADJOINT.yaml")]
+    pub out: PathBuf,
+}
+
+pub fn main(a: AdjointArgs) -> anyhow::Result<ExitCode> {
+    let l = common::load(&a.patch, false)?;
+    common::print_warnings(&l);
+    let net = &l.net;
+    let t2 = a.t2.unwrap_or_else(|| {
+        net.run
+            .modes
+            .iter()
+            .filter(|m| m.mode == anacomp_netlist::Mode::Op)
+            .map(|m| m.duration)
+            .sum::<f64>()
+            / net.run.time_scale
+    });
+    let req = Request {
+        input: a.input.clone(),
+        output: a.output.clone(),
+        t2,
+        mean_square: a.mean_square,
+    };
+    let bad = |e: String| anyhow::Error::from(InputError(format!("error: {e}")));
+    let (file, adj, w_per_mu, peaks) = if a.raw {
+        let adj = anacomp_adjoint::adjoint(net, &req).map_err(|e| bad(e.to_string()))?;
+        (adj.file.clone(), adj.clone(), adj.w_per_mu, Vec::new())
+    } else {
+        let sa = anacomp_stats::scaled_adjoint(net, &req, None).map_err(|e| match e {
+            anacomp_stats::StatsError::Adjoint(e) => bad(e.to_string()),
+            other => anyhow::Error::from(other),
+        })?;
+        (sa.file, sa.adjoint, sa.w_per_mu, sa.peaks)
+    };
+    write_patch(&file, &a.out)?;
+    println!(
+        "wrote {} — the modified adjoint of {} for output {} and input {}, t2 = {t2} s",
+        a.out.display(),
+        a.patch.display(),
+        a.output,
+        a.input
+    );
+    println!(
+        "  weighting function W(t2, t2 − t̄) on {} ({} per machine unit)",
+        adj.w_id, w_per_mu
+    );
+    if let Some(ms) = &adj.ms_id {
+        println!("  mean square ∫W² dt̄ on {ms}");
+    }
+    println!("  rule 5 impulse ×{} (as ICs):", adj.impulse_scale);
+    for (id, ic) in adj.ics.iter().filter(|x| x.1 != 0.0) {
+        println!("    {id:<12} IC {ic:+.6}");
+    }
+    if adj.direct != 0.0 {
+        println!("  note: W also has a direct impulse {:.6e}·δ(t2 − t1) (input straight to output), not recordable", adj.direct / adj.impulse_scale);
+    }
+    if !peaks.is_empty() {
+        let worst = peaks.iter().fold(0.0f64, |m, p| m.max(p.1));
+        println!("  rescaled from a trial run: {} amplifiers, largest peak {:.1} % of reference, no overload", peaks.len(), 100.0 * worst);
+    }
+    Ok(ExitCode::SUCCESS)
+}

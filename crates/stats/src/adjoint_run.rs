@@ -1,0 +1,197 @@
+//! Scaling an adjoint patch from a trial run, and reading its weighting
+//! function and mean square.
+
+use anacomp_adjoint::{adjoint, Adjoint, Request};
+use anacomp_netlist::{validate, Netlist, ValidateOptions};
+use anacomp_program::Program;
+use anacomp_run::{run, Integrator, Record, RunOptions};
+use anacomp_scaling::{rescale_amplitudes, round_up_nice};
+
+#[derive(Debug, thiserror::Error)]
+pub enum StatsError {
+    #[error(transparent)]
+    Adjoint(#[from] anacomp_adjoint::AdjointError),
+    #[error("the generated patch is invalid (a bug in anacomp): {0}")]
+    Generated(String),
+    #[error("running the adjoint: {0}")]
+    Run(#[from] anacomp_run::RunError),
+    #[error(transparent)]
+    Scaling(#[from] anacomp_scaling::ScalingError),
+    #[error("the scaled adjoint still overloads at {element} (peak {peak:.3} MU)")]
+    StillOverloads { element: String, peak: f64 },
+}
+
+/// An adjoint patch with its own max values.
+#[derive(Debug, Clone)]
+pub struct ScaledAdjoint {
+    pub adjoint: Adjoint,
+    /// The rescaled patch.
+    pub file: anacomp_patch::PatchFile,
+    pub net: Netlist,
+    /// Physical W per machine unit of the W element, after rescaling.
+    pub w_per_mu: f64,
+    /// Physical mean square per machine unit of the mean-square integrator.
+    pub ms_per_mu: f64,
+    /// (element, peak in machine units) of the verification run.
+    pub peaks: Vec<(String, f64)>,
+}
+
+fn netlist_of(file: &anacomp_patch::PatchFile) -> Result<Netlist, StatsError> {
+    let text = anacomp_patch::to_yaml(file).map_err(StatsError::Generated)?;
+    let p = anacomp_patch::load_str("adjoint.yaml", &text)
+        .map_err(|e| StatsError::Generated(e.to_string()))?;
+    Ok(validate(&p, ValidateOptions::default())
+        .map_err(|e| StatsError::Generated(e.to_string()))?
+        .0)
+}
+
+/// The adjoint of `net` for `req`, rescaled from a trial run so every
+/// amplifier peaks between 40 % and 80 % of reference.
+pub fn scaled_adjoint(
+    net: &Netlist,
+    req: &Request,
+    integrator: Option<Integrator>,
+) -> Result<ScaledAdjoint, StatsError> {
+    let adj = adjoint(net, req)?;
+    let raw = netlist_of(&adj.file)?;
+    let prog = Program::compile(&raw).map_err(|e| StatsError::Generated(e.to_string()))?;
+    let opts = RunOptions {
+        integrator,
+        record: Record::Slots(vec![]),
+        ..RunOptions::default()
+    };
+    let trial = run(&raw, &prog, &opts)?;
+    let factors: Vec<(String, f64)> = trial
+        .peaks
+        .iter()
+        .filter(|p| {
+            let e = raw.element(raw.find(&p.element).expect("peak of an element"));
+            p.peak > 1e-12
+                && matches!(
+                    e.kind,
+                    anacomp_netlist::ElementKind::Summer { .. }
+                        | anacomp_netlist::ElementKind::Inverter { .. }
+                        | anacomp_netlist::ElementKind::Integrator { .. }
+                )
+        })
+        .map(|p| {
+            (
+                p.element.clone(),
+                1.0 / round_up_nice(p.peak / anacomp_scaling::TARGET_PEAK),
+            )
+        })
+        .collect();
+    let file = rescale_amplitudes(&adj.file, &raw, &factors)?;
+    let scaled = netlist_of(&file)?;
+    let prog = Program::compile(&scaled).map_err(|e| StatsError::Generated(e.to_string()))?;
+    let check = run(&scaled, &prog, &opts)?;
+    if let Some(o) = check.overloads.first() {
+        return Err(StatsError::StillOverloads {
+            element: o.element.clone(),
+            peak: o.peak,
+        });
+    }
+    let max_of = |id: &str| {
+        scaled
+            .find(id)
+            .and_then(|i| scaled.element(i).scale.as_ref())
+            .map(|s| s.max)
+            .unwrap_or(1.0)
+    };
+    let w_per_mu = max_of(&adj.w_id);
+    let ms_per_mu = adj.ms_id.as_deref().map(max_of).unwrap_or(0.0);
+    Ok(ScaledAdjoint {
+        peaks: check
+            .peaks
+            .iter()
+            .map(|p| (p.element.clone(), p.peak))
+            .collect(),
+        adjoint: adj,
+        file,
+        net: scaled,
+        w_per_mu,
+        ms_per_mu,
+    })
+}
+
+/// A weighting function from one adjoint run: W(t2, t2 − t̄) on the t̄ grid,
+/// and the running mean square ∫₀^t̄ W² when the patch computes it.
+#[derive(Debug, Clone)]
+pub struct WeightingFunction {
+    pub tbar: Vec<f64>,
+    pub w: Vec<f64>,
+    pub mean_square: Option<Vec<f64>>,
+}
+
+/// Runs a scaled adjoint and reads W (and the mean square) in physical units.
+pub fn weighting_function(
+    sa: &ScaledAdjoint,
+    integrator: Option<Integrator>,
+    sample: Option<f64>,
+) -> Result<WeightingFunction, StatsError> {
+    let prog = Program::compile(&sa.net).map_err(|e| StatsError::Generated(e.to_string()))?;
+    let mut slots = vec![sa.net.find(&sa.adjoint.w_id).expect("W element").0];
+    if let Some(ms) = &sa.adjoint.ms_id {
+        slots.push(sa.net.find(ms).expect("MS element").0);
+    }
+    let r = run(
+        &sa.net,
+        &prog,
+        &RunOptions {
+            integrator,
+            sample,
+            record: Record::Slots(slots),
+            ..RunOptions::default()
+        },
+    )?;
+    Ok(WeightingFunction {
+        w: r.traces[0].iter().map(|v| v * sa.w_per_mu).collect(),
+        mean_square: sa
+            .adjoint
+            .ms_id
+            .as_ref()
+            .map(|_| r.traces[1].iter().map(|v| v * sa.ms_per_mu).collect()),
+        tbar: r.time,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const FIRST_ORDER: &str = "title: t\nmachine: { preset: er1193 }\nelements:\n  - {id: U, kind: noise, intensity: 0, seed: 1}\n  - {id: X, kind: integrator, inputs: [{from: PA}, {from: PB}]}\n  - {id: PA, kind: pot, setting: 0.5, input: X}\n  - {id: PB, kind: pot, setting: 0.8, input: U}\nrecorder:\n  channels: [{signal: X}]\n";
+
+    #[test]
+    fn scaled_adjoint_runs_near_80_percent_and_gives_the_mean_square() {
+        let p = anacomp_patch::load_str("t.yaml", FIRST_ORDER).unwrap();
+        let (net, _) = validate(&p, ValidateOptions::default()).unwrap();
+        let req = Request {
+            input: "U".into(),
+            output: "X".into(),
+            t2: 6.0,
+            mean_square: true,
+        };
+        let tight = Some(Integrator::Dopri5 {
+            rtol: 1e-11,
+            atol: 1e-13,
+        });
+        let sa = scaled_adjoint(&net, &req, tight).unwrap();
+        for (e, peak) in &sa.peaks {
+            // Rounded up to operator values: every amplifier lands in [0.4, 0.8] of reference.
+            if !e.ends_with("sq") {
+                assert!((0.399..=0.801).contains(peak), "{e} peaks at {peak}");
+            }
+        }
+        let wf = weighting_function(&sa, tight, Some(0.01)).unwrap();
+        for (t, w) in wf.tbar.iter().zip(&wf.w) {
+            assert!((w + 0.8 * (-0.5 * t).exp()).abs() < 1e-9, "W at {t}: {w}");
+        }
+        // ⟨x²(6)⟩ = ∫₀⁶ 0.64 e^{−t̄} dt̄.
+        let ms = *wf.mean_square.as_ref().unwrap().last().unwrap();
+        let want = 0.64 * (1.0 - (-6.0f64).exp());
+        assert!(
+            (ms - want).abs() < 1e-9 * want.max(1.0),
+            "mean square {ms} vs {want} (tol 1e-9)"
+        );
+    }
+}

@@ -1,0 +1,13 @@
+//! Statistics of a patch: the fifth stage of the pipeline, beside the
+//! recorder, reading runs.
+//!
+//! [`scaled_adjoint`] turns the adjoint pass's output into a patch an
+//! operator could run: a trial run measures every adjoint amplifier's peak,
+//! and the scaling crate's amplitude pass gives each its own max value so the
+//! whole patch runs near 80 % of reference without overload.
+
+mod adjoint_run;
+
+pub use adjoint_run::{
+    scaled_adjoint, weighting_function, ScaledAdjoint, StatsError, WeightingFunction,
+};
