@@ -321,3 +321,130 @@ fn scale_forward_and_reverse_on_the_report_sheets() {
     assert_eq!(o.status.code(), Some(2));
     assert!(text(&o).contains("no coefficient `nope`"));
 }
+
+#[test]
+fn draw_writes_dot_and_explains_a_missing_graphviz() {
+    let dir = tempfile::tempdir().unwrap();
+    let dot = dir.path().join("osc.dot");
+    let o = anacomp(&[
+        "draw",
+        "patchboards/damped-oscillator.yaml",
+        "-o",
+        dot.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let d = std::fs::read_to_string(&dot).unwrap();
+    assert!(d.starts_with("digraph patch {"));
+    assert!(
+        d.contains("\"A1\" [shape=triangle, label=\"∫ A1\\nxd\""),
+        "integrator symbol: {d}"
+    );
+    assert!(
+        d.contains("\"P2\" [shape=circle, label=\"(2)\\n0.5\""),
+        "pot circle with its number: {d}"
+    );
+    assert!(
+        d.contains("\"P2\" -> \"A1\" [headlabel=\"4\"]"),
+        "input gain on the arrow: {d}"
+    );
+    // Without Graphviz on the PATH an SVG request falls back to DOT, saying so.
+    let svg = dir.path().join("osc.svg");
+    let o = Command::new(env!("CARGO_BIN_EXE_anacomp"))
+        .args([
+            "draw",
+            "patchboards/damped-oscillator.yaml",
+            "-o",
+            svg.to_str().unwrap(),
+        ])
+        .current_dir(root())
+        .env("PATH", dir.path())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(
+        text(&o).contains("Graphviz (`dot`) is not installed"),
+        "{}",
+        text(&o)
+    );
+    assert!(dir.path().join("osc.dot").exists() && !svg.exists());
+    let o = anacomp(&["draw", "patchboards/damped-oscillator.yaml", "-o", "x.pdf"]);
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn adjoint_command_writes_a_patch_every_command_accepts() {
+    let dir = tempfile::tempdir().unwrap();
+    let patch = dir.path().join("first-order.yaml");
+    std::fs::write(&patch, "title: first order\nmachine: { preset: er1193 }\nelements:\n  - {id: U, kind: noise, intensity: 0, seed: 1}\n  - {id: X, kind: integrator, inputs: [{from: PA}, {from: PB}]}\n  - {id: PA, kind: pot, number: 1, setting: 0.5, input: X}\n  - {id: PB, kind: pot, number: 2, setting: 0.8, input: U}\nrecorder:\n  channels: [{signal: X}]\n").unwrap();
+    let adj = dir.path().join("adj.yaml");
+    let o = anacomp(&[
+        "adjoint",
+        patch.to_str().unwrap(),
+        "--input",
+        "U",
+        "--output",
+        "X",
+        "--t2",
+        "4",
+        "--mean-square",
+        "-o",
+        adj.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    for cmd in [
+        vec!["check"],
+        vec!["pots"],
+        vec!["run", "--out"],
+        vec!["draw", "-o"],
+    ] {
+        let mut args: Vec<String> = vec![cmd[0].to_string(), adj.to_str().unwrap().to_string()];
+        if cmd.len() > 1 {
+            args.push(cmd[1].to_string());
+            args.push(
+                dir.path()
+                    .join(if cmd[0] == "run" { "run" } else { "adj.dot" })
+                    .to_str()
+                    .unwrap()
+                    .to_string(),
+            );
+        }
+        let args: Vec<&str> = args.iter().map(|s| s.as_str()).collect();
+        let o = anacomp(&args);
+        assert!(o.status.success(), "{cmd:?}: {}", text(&o));
+    }
+    let yaml = std::fs::read_to_string(&adj).unwrap();
+    assert!(
+        yaml.contains("rule 3: pot PA with input and output exchanged"),
+        "{yaml}"
+    );
+    // The W channel in physical units: W(t̄) = −0.8 e^{−t̄/2}.
+    let csv = std::fs::read_to_string(dir.path().join("run/traces.csv")).unwrap();
+    let row: Vec<f64> = csv
+        .lines()
+        .nth(101)
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert!(
+        (row[1] + 0.8 * (-0.5 * row[0]).exp()).abs() < 1e-6,
+        "{row:?}"
+    );
+    // Mean square at t̄ = 1: 0.64 (1 − e^{−1}).
+    assert!(
+        (row[2] - 0.64 * (1.0 - (-1.0f64).exp())).abs() < 1e-6,
+        "{row:?}"
+    );
+    let o = anacomp(&[
+        "adjoint",
+        patch.to_str().unwrap(),
+        "--input",
+        "X",
+        "--output",
+        "X",
+        "-o",
+        adj.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).contains("input point"), "{}", text(&o));
+}

@@ -8,6 +8,7 @@
 mod adjoint;
 mod check;
 mod common;
+mod draw;
 mod pots;
 mod run;
 mod scale;
@@ -35,6 +36,7 @@ enum Command {
     Pots(pots::PotsArgs),
     Scale(scale::ScaleArgs),
     Adjoint(adjoint::AdjointArgs),
+    Draw(draw::DrawArgs),
 }
 
 fn main() -> ExitCode {
@@ -45,6 +47,7 @@ fn main() -> ExitCode {
         Command::Pots(a) => pots::main(a),
         Command::Scale(a) => scale::main(a),
         Command::Adjoint(a) => adjoint::main(a),
+        Command::Draw(a) => draw::main(a),
     };
     match result {
         Ok(code) => code,
