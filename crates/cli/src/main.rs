@@ -12,6 +12,7 @@ mod draw;
 mod pots;
 mod run;
 mod scale;
+mod stats;
 
 use std::process::ExitCode;
 
@@ -37,6 +38,7 @@ enum Command {
     Scale(scale::ScaleArgs),
     Adjoint(adjoint::AdjointArgs),
     Draw(draw::DrawArgs),
+    Stats(stats::StatsArgs),
 }
 
 fn main() -> ExitCode {
@@ -48,6 +50,7 @@ fn main() -> ExitCode {
         Command::Scale(a) => scale::main(a),
         Command::Adjoint(a) => adjoint::main(a),
         Command::Draw(a) => draw::main(a),
+        Command::Stats(a) => stats::main(a),
     };
     match result {
         Ok(code) => code,

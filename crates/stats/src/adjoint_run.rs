@@ -19,6 +19,18 @@ pub enum StatsError {
     Scaling(#[from] anacomp_scaling::ScalingError),
     #[error("the scaled adjoint still overloads at {element} (peak {peak:.3} MU)")]
     StillOverloads { element: String, peak: f64 },
+    #[error("no element `{name}`")]
+    NotFound { name: String },
+    #[error("the input `{name}` must be a noise generator (the white-noise input point)")]
+    InputNotNoise { name: String },
+    #[error("the input noise `{name}` has intensity 0: give its intensity in the patch or with --intensity")]
+    NoIntensity { name: String },
+    #[error("Monte Carlo needs at least 2 runs, got {runs}")]
+    TooFewRuns { runs: usize },
+    #[error("output {output} has a direct path from the input (D = {d:e}): its mean square in white noise is infinite")]
+    DirectFeedthrough { output: usize, d: f64 },
+    #[error("output `{output}` has a direct path from the input (D = {d:e}): its mean square in white noise is infinite; use a shaping filter before it")]
+    DirectFeedthroughNamed { output: String, d: f64 },
 }
 
 /// An adjoint patch with its own max values.

@@ -5,9 +5,16 @@
 //! operator could run: a trial run measures every adjoint amplifier's peak,
 //! and the scaling crate's amplitude pass gives each its own max value so the
 //! whole patch runs near 80 % of reference without overload.
+//! [`output_stats`] gives the mean square, σ and 3σ of outputs in white
+//! noise by the adjoint, by the Lyapunov equation of the extracted
+//! state-space model ([`LinearModel`]), or by Monte Carlo runs.
 
 mod adjoint_run;
+mod linear;
+mod methods;
 
 pub use adjoint_run::{
     scaled_adjoint, weighting_function, ScaledAdjoint, StatsError, WeightingFunction,
 };
+pub use linear::{lyapunov, LinearModel};
+pub use methods::{output_stats, Method, OutputStats, StatsRequest};

@@ -1,0 +1,116 @@
+//! `anacomp stats`: mean square, σ and 3σ of outputs in white noise, by the
+//! adjoint (default), the Lyapunov equation, or Monte Carlo.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anacomp_stats::{output_stats, Method, StatsRequest};
+use clap::{Args, ValueEnum};
+
+use crate::common::{self, InputError};
+
+#[derive(Clone, Copy, ValueEnum)]
+pub enum MethodArg {
+    Adjoint,
+    Lyapunov,
+    MonteCarlo,
+}
+
+/// Mean square, σ and 3σ of outputs for white noise at an input.
+#[derive(Args)]
+#[command(
+    after_help = "Examples:\n  anacomp stats patchboards/er1193-fig16.yaml --input I --output BM --output YD --t2 10\n  anacomp stats patchboards/er1193-fig16.yaml --input I --output BM --method lyapunov\n  anacomp stats patchboards/er1193-fig16.yaml --input I --output BM --method monte-carlo --runs 2000\n\nThe input is a noise generator; its intensity q (two-sided, MU²·s) is the patch's unless\n--intensity is given. Results are in the outputs' physical units (their `max:`)."
+)]
+pub struct StatsArgs {
+    /// The patch file (YAML).
+    pub patch: PathBuf,
+    /// The noise generator where the white noise enters.
+    #[arg(long)]
+    pub input: String,
+    /// An output amplifier (repeatable).
+    #[arg(long = "output", required = true)]
+    pub outputs: Vec<String>,
+    /// Observation time, problem seconds (default: the patch's run length).
+    #[arg(long)]
+    pub t2: Option<f64>,
+    #[arg(long, value_enum, default_value = "adjoint")]
+    pub method: MethodArg,
+    /// Monte Carlo runs.
+    #[arg(long, default_value_t = 2000)]
+    pub runs: usize,
+    /// Monte Carlo base seed (run k uses seed + k).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Override the input's noise intensity q.
+    #[arg(long)]
+    pub intensity: Option<f64>,
+    /// Integration step, machine seconds (default: the patch's dt).
+    #[arg(long)]
+    pub dt: Option<f64>,
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn main(a: StatsArgs) -> anyhow::Result<ExitCode> {
+    let l = common::load(&a.patch, false)?;
+    if !a.json {
+        common::print_warnings(&l);
+    }
+    let net = &l.net;
+    let t2 = a.t2.unwrap_or_else(|| {
+        net.run
+            .modes
+            .iter()
+            .filter(|m| m.mode == anacomp_netlist::Mode::Op)
+            .map(|m| m.duration)
+            .sum::<f64>()
+            / net.run.time_scale
+    });
+    let method = match a.method {
+        MethodArg::Adjoint => Method::Adjoint,
+        MethodArg::Lyapunov => Method::Lyapunov,
+        MethodArg::MonteCarlo => Method::MonteCarlo,
+    };
+    let req = StatsRequest {
+        input: a.input,
+        outputs: a.outputs,
+        t2,
+        intensity: a.intensity,
+        method,
+        runs: a.runs,
+        seed: a.seed,
+        dt: a.dt,
+    };
+    let res = output_stats(net, &req).map_err(|e| match e {
+        anacomp_stats::StatsError::Run(r) => anyhow::Error::from(r),
+        other => InputError(format!("error: {other}")).into(),
+    })?;
+    if a.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(
+                &serde_json::json!({ "patch": a.patch.display().to_string(), "t2": t2, "results": res })
+            )?
+        );
+        return Ok(ExitCode::SUCCESS);
+    }
+    println!(
+        "{} — statistics at t2 = {t2} s for white noise at {}",
+        net.title, req.input
+    );
+    println!(
+        "{:<10} {:>14} {:>12} {:>12}  {:<8} method (error estimate)",
+        "output", "mean square", "σ", "3σ", "units"
+    );
+    for r in &res {
+        let extra = match r.interval_99 {
+            Some((lo, hi)) => format!("99 % interval of the mean square [{lo:.5e}, {hi:.5e}]"),
+            None => format!("±{:.1e} on the mean square", r.error_estimate),
+        };
+        println!(
+            "{:<10} {:>14.6e} {:>12.5e} {:>12.5e}  {:<8} {:?} ({extra})",
+            r.output, r.mean_square, r.sigma, r.three_sigma, r.units, r.method
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
