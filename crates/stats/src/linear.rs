@@ -13,6 +13,9 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::StatsError;
 
+/// (A, B, C, D) of ẋ = A x + B u, y = C x + D u at one instant.
+pub type StateSpace = (DMatrix<f64>, DVector<f64>, DMatrix<f64>, DVector<f64>);
+
 /// ẋ = A(t) x + B(t) u, y = C(t) x + D(t) u, in machine units and machine time,
 /// over the integrators of the patch (time bases are the clock, not states).
 pub struct LinearModel<'a> {
@@ -71,7 +74,7 @@ impl<'a> LinearModel<'a> {
     pub fn at(
         &mut self,
         t: f64,
-    ) -> Result<(DMatrix<f64>, DVector<f64>, DMatrix<f64>, DVector<f64>), StatsError> {
+    ) -> Result<StateSpace, StatsError> {
         let n = self.n();
         let ns = self.prog.n_states();
         let mut y = vec![0.0; ns];
