@@ -448,3 +448,85 @@ fn adjoint_command_writes_a_patch_every_command_accepts() {
     assert_eq!(o.status.code(), Some(2));
     assert!(text(&o).contains("input point"), "{}", text(&o));
 }
+
+const TIME_VARYING: &str = "title: time-varying\nmachine: { preset: er1193 }\nelements:\n  - {id: U, kind: noise, intensity: 1, seed: 1}\n  - {id: T, kind: timebase, rate: 0.1}\n  - {id: F, kind: function, input: T, table: [[0, 0.4], [0.5, 0.9], [1, 0.6]]}\n  - {id: MF, kind: multiplier, inputs: [{from: F}, {from: X}]}\n  - {id: V, kind: integrator, inputs: [{from: MF, gain: 4}, {from: PD}, {from: U, gain: 4}], max: 2, units: m/s}\n  - {id: PD, kind: pot, setting: 0.6, input: V}\n  - {id: N, kind: inverter, inputs: [{from: V}]}\n  - {id: X, kind: integrator, inputs: [{from: N}], max: 5, units: m}\nrecorder:\n  channels: [{signal: X}, {signal: V}]\n";
+
+#[test]
+fn stats_and_sweep_end_to_end() {
+    let dir = tempfile::tempdir().unwrap();
+    let patch = dir.path().join("tv.yaml");
+    std::fs::write(&patch, TIME_VARYING).unwrap();
+    let p = patch.to_str().unwrap();
+    let ms = |method: &str| -> f64 {
+        let o = anacomp(&[
+            "stats", p, "--input", "U", "--output", "X", "--t2", "5", "--method", method, "--runs",
+            "400", "--json",
+        ]);
+        assert!(o.status.success(), "{}", text(&o));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        v["results"][0]["mean_square"].as_f64().unwrap()
+    };
+    let (a, l) = (ms("adjoint"), ms("lyapunov"));
+    assert!((a - l).abs() < 1e-6 * l, "adjoint {a} vs Lyapunov {l}");
+    let m = ms("monte-carlo");
+    // 400 runs: the relative standard error of a mean square is about √(2/400) = 7 %.
+    assert!((m - l).abs() < 0.3 * l, "Monte Carlo {m} vs {l}");
+    // A sweep gives the same table whatever the number of threads.
+    let table = |threads: &str| {
+        let csv = dir.path().join(format!("s{threads}.csv"));
+        let o = Command::new(env!("CARGO_BIN_EXE_anacomp"))
+            .args([
+                "sweep",
+                p,
+                "--input",
+                "U",
+                "--output",
+                "X",
+                "--vary",
+                "PD=0.3:0.9:4",
+                "--method",
+                "monte-carlo",
+                "--runs",
+                "50",
+                "--t2",
+                "2",
+                "--csv",
+                csv.to_str().unwrap(),
+                "--png",
+                dir.path().join("s.png").to_str().unwrap(),
+            ])
+            .env("RAYON_NUM_THREADS", threads)
+            .current_dir(root())
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", text(&o));
+        std::fs::read_to_string(csv).unwrap()
+    };
+    let (one, two) = (table("1"), table("2"));
+    assert_eq!(
+        one, two,
+        "per-sample seeds make the sweep independent of the thread count"
+    );
+    assert_eq!(one.lines().count(), 5);
+    assert!(one.starts_with("PD,output,units,mean_square,three_sigma\n"));
+    assert_eq!(
+        &std::fs::read(dir.path().join("s.png")).unwrap()[..4],
+        b"\x89PNG"
+    );
+    let o = anacomp(&[
+        "sweep",
+        p,
+        "--input",
+        "U",
+        "--output",
+        "X",
+        "--vary",
+        "nothing=1:2:3",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        text(&o).contains("neither a pot of the patch nor a coefficient"),
+        "{}",
+        text(&o)
+    );
+}

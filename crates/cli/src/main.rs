@@ -13,6 +13,7 @@ mod pots;
 mod run;
 mod scale;
 mod stats;
+mod sweep;
 
 use std::process::ExitCode;
 
@@ -39,6 +40,7 @@ enum Command {
     Adjoint(adjoint::AdjointArgs),
     Draw(draw::DrawArgs),
     Stats(stats::StatsArgs),
+    Sweep(sweep::SweepArgs),
 }
 
 fn main() -> ExitCode {
@@ -51,6 +53,7 @@ fn main() -> ExitCode {
         Command::Adjoint(a) => adjoint::main(a),
         Command::Draw(a) => draw::main(a),
         Command::Stats(a) => stats::main(a),
+        Command::Sweep(a) => sweep::main(a),
     };
     match result {
         Ok(code) => code,

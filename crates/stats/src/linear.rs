@@ -71,10 +71,7 @@ impl<'a> LinearModel<'a> {
     }
 
     /// (A, B, C, D) at machine time `t`.
-    pub fn at(
-        &mut self,
-        t: f64,
-    ) -> Result<StateSpace, StatsError> {
+    pub fn at(&mut self, t: f64) -> Result<StateSpace, StatsError> {
         let n = self.n();
         let ns = self.prog.n_states();
         let mut y = vec![0.0; ns];

@@ -1,0 +1,439 @@
+//! `anacomp sweep`: trade studies — `stats` re-run over pot settings or
+//! physical coefficients, the pots rescaled through the scaling sheet, with a
+//! table and an X-Y plotter sheet of 3σ against the varied parameter.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anacomp_netlist::{validate, ElementKind, Netlist, ValidateOptions};
+use anacomp_patch::{PatchFile, Sp};
+use anacomp_scaling::{apply_settings, forward, CoefficientSheet, GainRule, MaxValues, PotSheet};
+use anacomp_stats::{output_stats, Method, StatsRequest};
+use clap::Args;
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::common::{self, InputError};
+use crate::scale::Sheets;
+use crate::stats::MethodArg;
+
+/// Re-run `stats` over a grid of parameters.
+#[derive(Args)]
+#[command(
+    after_help = "Examples:\n  anacomp sweep patchboards/er1193-fig16.yaml --input I --output BM --output YD --vary g2=0.016:0.043:6 --png g2.png --csv g2.csv\n  anacomp sweep patchboards/er1193-fig16.yaml --input I --output BM --vary g2=0.016,0.023,0.031,0.039,0.043 --vary a0=0.3,0.48,0.7 --png g2-a0.png\n  anacomp sweep patch.yaml --input U --output X --vary P1=0.2:0.8:7 --csv p1.csv\n\nA NAME that is a coefficient of the coefficient sheet (g2, a0, a1, …) is set through the\nforward scaling pass, which resets every pot that uses it (matched by pot number). A NAME\nthat is a pot id (e.g. P23) sets that pot's dial directly. The first --vary is the X axis;\na second one gives one curve per value (one sheet per output)."
+)]
+pub struct SweepArgs {
+    /// The patch file (YAML).
+    pub patch: PathBuf,
+    /// The noise generator where the white noise enters.
+    #[arg(long)]
+    pub input: String,
+    /// An output amplifier (repeatable).
+    #[arg(long = "output", required = true)]
+    pub outputs: Vec<String>,
+    /// NAME=FROM:TO:STEPS or NAME=V1,V2,… (repeatable; at most two).
+    #[arg(long = "vary", required = true)]
+    pub vary: Vec<String>,
+    /// Observation time, problem seconds (default: the patch's run length).
+    #[arg(long)]
+    pub t2: Option<f64>,
+    #[arg(long, value_enum, default_value = "adjoint")]
+    pub method: MethodArg,
+    #[arg(long, default_value_t = 2000)]
+    pub runs: usize,
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    #[arg(long)]
+    pub intensity: Option<f64>,
+    #[command(flatten)]
+    pub sheets: Sheets,
+    #[arg(long, default_value = "scaling/er1193-coefficients.yaml")]
+    pub coefficients: PathBuf,
+    /// Write the X-Y plot here (with two --vary, one file per output: NAME-OUTPUT.png).
+    #[arg(long)]
+    pub png: Option<PathBuf>,
+    /// Write the table here.
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+    #[arg(long)]
+    pub json: bool,
+}
+
+struct Axis {
+    name: String,
+    values: Vec<f64>,
+}
+
+fn parse_vary(s: &str) -> Result<Axis, String> {
+    let (name, spec) = s
+        .split_once('=')
+        .ok_or_else(|| format!("--vary {s}: expected NAME=FROM:TO:STEPS or NAME=V1,V2,…"))?;
+    let num = |v: &str| {
+        v.trim()
+            .parse::<f64>()
+            .map_err(|_| format!("--vary {s}: `{v}` is not a number"))
+    };
+    let values = if spec.contains(':') {
+        let parts: Vec<&str> = spec.split(':').collect();
+        if parts.len() != 3 {
+            return Err(format!("--vary {s}: a range is FROM:TO:STEPS"));
+        }
+        let (a, b) = (num(parts[0])?, num(parts[1])?);
+        let n: usize = parts[2]
+            .trim()
+            .parse()
+            .map_err(|_| format!("--vary {s}: STEPS must be a whole number ≥ 2"))?;
+        if n < 2 {
+            return Err(format!("--vary {s}: STEPS must be ≥ 2"));
+        }
+        (0..n)
+            .map(|k| a + (b - a) * k as f64 / (n - 1) as f64)
+            .collect()
+    } else {
+        spec.split(',').map(num).collect::<Result<Vec<_>, _>>()?
+    };
+    if values.is_empty() {
+        return Err(format!("--vary {s}: no values"));
+    }
+    Ok(Axis {
+        name: name.trim().to_string(),
+        values,
+    })
+}
+
+#[derive(Serialize)]
+struct Row {
+    params: Vec<(String, f64)>,
+    output: String,
+    units: String,
+    mean_square: f64,
+    three_sigma: f64,
+}
+
+/// How one parameter reaches the patch.
+enum Knob {
+    Coefficient,
+    Pot(usize),
+}
+
+pub fn main(a: SweepArgs) -> anyhow::Result<ExitCode> {
+    let bad = |m: String| anyhow::Error::from(InputError(format!("error: {m}")));
+    let axes: Vec<Axis> = a
+        .vary
+        .iter()
+        .map(|v| parse_vary(v))
+        .collect::<Result<_, _>>()
+        .map_err(bad)?;
+    if axes.len() > 2 {
+        return Err(bad("at most two --vary (X axis and curves)".into()));
+    }
+    let l = common::load(&a.patch, false)?;
+    let base = anacomp_patch::load_file(&a.patch)
+        .map_err(|e| bad(e.to_string()))?
+        .file;
+    let net = &l.net;
+    let t2 = a.t2.unwrap_or_else(|| {
+        net.run
+            .modes
+            .iter()
+            .filter(|m| m.mode == anacomp_netlist::Mode::Op)
+            .map(|m| m.duration)
+            .sum::<f64>()
+            / net.run.time_scale
+    });
+    // Decide how each name reaches the patch; load the sheets only when needed.
+    let mut needs_sheets = false;
+    let knobs: Vec<Knob> = axes
+        .iter()
+        .map(|ax| match net.find(&ax.name) {
+            Some(id) if matches!(net.element(id).kind, ElementKind::Pot { .. }) => {
+                Ok(Knob::Pot(id.index()))
+            }
+            Some(_) => Err(bad(format!(
+                "--vary {}: `{}` is not a pot; vary a pot id or a coefficient of the sheet",
+                ax.name, ax.name
+            ))),
+            None => {
+                needs_sheets = true;
+                Ok(Knob::Coefficient)
+            }
+        })
+        .collect::<Result<_, _>>()?;
+    let sheets = if needs_sheets {
+        let sheet = PotSheet::load(&a.sheets.pots).map_err(|e| bad(e.to_string()))?;
+        let max = MaxValues::load(&a.sheets.max).map_err(|e| bad(e.to_string()))?;
+        let coeffs = CoefficientSheet::load(&a.coefficients)
+            .map_err(|e| bad(e.to_string()))?
+            .coefficients();
+        for (ax, k) in axes.iter().zip(&knobs) {
+            if matches!(k, Knob::Coefficient) && coeffs.get(&ax.name).is_none() {
+                return Err(bad(format!(
+                    "--vary {}: neither a pot of the patch nor a coefficient of {}; coefficients: {}",
+                    ax.name,
+                    a.coefficients.display(),
+                    coeffs.iter().map(|(k, _)| k).collect::<Vec<_>>().join(", ")
+                )));
+            }
+        }
+        Some((sheet, max, coeffs))
+    } else {
+        None
+    };
+    let method = match a.method {
+        MethodArg::Adjoint => Method::Adjoint,
+        MethodArg::Lyapunov => Method::Lyapunov,
+        MethodArg::MonteCarlo => Method::MonteCarlo,
+    };
+    let grid: Vec<Vec<f64>> = match axes.len() {
+        1 => axes[0].values.iter().map(|&x| vec![x]).collect(),
+        _ => axes[1]
+            .values
+            .iter()
+            .flat_map(|&z| axes[0].values.iter().map(move |&x| vec![x, z]))
+            .collect(),
+    };
+    let point = |vals: &Vec<f64>| -> anyhow::Result<Vec<Row>> {
+        let mut file: PatchFile = base.clone();
+        if let Some((sheet, max, coeffs)) = &sheets {
+            let mut c = coeffs.clone();
+            let mut any = false;
+            for ((ax, k), v) in axes.iter().zip(&knobs).zip(vals) {
+                if matches!(k, Knob::Coefficient) {
+                    c.insert(ax.name.clone(), *v);
+                    any = true;
+                }
+            }
+            if any {
+                let res = forward(sheet, &c, max, &GainRule::er1193())?;
+                if let Some(u) = res.unsettable.first() {
+                    anyhow::bail!(
+                        "at {vals:?} pot {} cannot be set (needs gain {:.1})",
+                        u.number,
+                        u.needed_gain
+                    );
+                }
+                file = apply_settings(&file, net, &res)?.0;
+            }
+        }
+        for (k, v) in knobs.iter().zip(vals) {
+            if let Knob::Pot(i) = k {
+                if !(0.0..=1.0).contains(v) {
+                    anyhow::bail!("pot setting {v} is outside [0, 1]");
+                }
+                file.elements.value[*i].value.setting = Some(Sp::new(*v));
+            }
+        }
+        let n = reload(&file)?;
+        let req = StatsRequest {
+            input: a.input.clone(),
+            outputs: a.outputs.clone(),
+            t2,
+            intensity: a.intensity,
+            method,
+            runs: a.runs,
+            seed: a.seed,
+            dt: None,
+        };
+        let res = output_stats(&n, &req)?;
+        Ok(res
+            .into_iter()
+            .map(|r| Row {
+                params: axes
+                    .iter()
+                    .map(|x| x.name.clone())
+                    .zip(vals.iter().copied())
+                    .collect(),
+                output: r.output,
+                units: r.units,
+                mean_square: r.mean_square,
+                three_sigma: r.three_sigma,
+            })
+            .collect())
+    };
+    let bar = if std::io::stderr().is_terminal() && !a.json {
+        let b = indicatif::ProgressBar::new(grid.len() as u64);
+        b.set_style(
+            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} points {elapsed}")
+                .expect("template"),
+        );
+        Some(b)
+    } else {
+        None
+    };
+    // Each point is independent and seeded by itself, so the table does not
+    // depend on how rayon splits the grid.
+    let rows: Vec<Vec<Row>> = grid
+        .par_iter()
+        .map(|vals| {
+            let r = point(vals);
+            if let Some(b) = &bar {
+                b.inc(1);
+            }
+            r
+        })
+        .collect::<anyhow::Result<_>>()?;
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    let rows: Vec<Row> = rows.into_iter().flatten().collect();
+
+    if let Some(csv) = &a.csv {
+        let mut s = String::new();
+        for ax in &axes {
+            s.push_str(&ax.name);
+            s.push(',');
+        }
+        s.push_str("output,units,mean_square,three_sigma\n");
+        for r in &rows {
+            for (_, v) in &r.params {
+                s.push_str(&format!("{v},"));
+            }
+            s.push_str(&format!(
+                "{},{},{:e},{:e}\n",
+                r.output, r.units, r.mean_square, r.three_sigma
+            ));
+        }
+        anacomp_recorder::write_atomic(csv, s.as_bytes())?;
+    }
+    if let Some(png) = &a.png {
+        write_plots(png, &net.title, &axes, &a.outputs, &rows)?;
+    }
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&rows)?);
+    } else {
+        let head: Vec<String> = axes.iter().map(|x| format!("{:>10}", x.name)).collect();
+        println!(
+            "{}  {:<10} {:>14} {:>14}  units",
+            head.join(" "),
+            "output",
+            "mean square",
+            "3σ"
+        );
+        for r in &rows {
+            let p: Vec<String> = r.params.iter().map(|(_, v)| format!("{v:>10.4}")).collect();
+            println!(
+                "{}  {:<10} {:>14.6e} {:>14.6e}  {}",
+                p.join(" "),
+                r.output,
+                r.mean_square,
+                r.three_sigma,
+                r.units
+            );
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn reload(file: &PatchFile) -> anyhow::Result<Netlist> {
+    let text = anacomp_patch::to_yaml(file).map_err(|e| anyhow::anyhow!(e))?;
+    let p = anacomp_patch::load_str("sweep.yaml", &text)?;
+    Ok(validate(&p, ValidateOptions::default())
+        .map_err(|e| anyhow::anyhow!("{e}"))?
+        .0)
+}
+
+fn write_plots(
+    png: &Path,
+    title: &str,
+    axes: &[Axis],
+    outputs: &[String],
+    rows: &[Row],
+) -> anyhow::Result<()> {
+    let x_label = axes[0].name.clone();
+    if axes.len() == 1 {
+        // One curve per output, each normalised to its largest 3σ so different units share a sheet.
+        let mut curves: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
+        for o in outputs {
+            let pts: Vec<(f64, f64)> = rows
+                .iter()
+                .filter(|r| &r.output == o)
+                .map(|r| (r.params[0].1, r.three_sigma))
+                .collect();
+            let units = rows
+                .iter()
+                .find(|r| &r.output == o)
+                .map(|r| r.units.clone())
+                .unwrap_or_default();
+            curves.push((format!("3σ {o} ({units})"), pts));
+        }
+        if curves.len() == 1 {
+            let (label, pts) = &curves[0];
+            let t = format!("{title}: {label} against {x_label}");
+            let plot = anacomp_recorder::XyPlot {
+                title: &t,
+                x_label: &x_label,
+                y_label: label,
+                curves: vec![anacomp_recorder::Curve { label, points: pts }],
+            };
+            anacomp_recorder::write_xy_plot(png, &plot)?;
+        } else {
+            let normed: Vec<(String, Vec<(f64, f64)>)> = curves
+                .iter()
+                .map(|(l, p)| {
+                    let m = p
+                        .iter()
+                        .fold(0.0f64, |m, x| m.max(x.1.abs()))
+                        .max(f64::MIN_POSITIVE);
+                    (
+                        format!("{l}, ÷ {m:.4e}"),
+                        p.iter().map(|&(x, y)| (x, y / m)).collect(),
+                    )
+                })
+                .collect();
+            let t = format!("{title}: 3σ against {x_label}");
+            let plot = anacomp_recorder::XyPlot {
+                title: &t,
+                x_label: &x_label,
+                y_label: "3σ / its largest value",
+                curves: normed
+                    .iter()
+                    .map(|(l, p)| anacomp_recorder::Curve {
+                        label: l,
+                        points: p,
+                    })
+                    .collect(),
+            };
+            anacomp_recorder::write_xy_plot(png, &plot)?;
+        }
+        return Ok(());
+    }
+    for o in outputs {
+        let units = rows
+            .iter()
+            .find(|r| &r.output == o)
+            .map(|r| r.units.clone())
+            .unwrap_or_default();
+        let curves: Vec<(String, Vec<(f64, f64)>)> = axes[1]
+            .values
+            .iter()
+            .map(|&z| {
+                (
+                    format!("{} = {z}", axes[1].name),
+                    rows.iter()
+                        .filter(|r| &r.output == o && r.params[1].1 == z)
+                        .map(|r| (r.params[0].1, r.three_sigma))
+                        .collect(),
+                )
+            })
+            .collect();
+        let stem = png.file_stem().and_then(|s| s.to_str()).unwrap_or("sweep");
+        let path = png.with_file_name(format!("{stem}-{o}.png"));
+        let t = format!("{title}: 3σ {o} against {x_label}");
+        let y = format!("3σ {o} ({units})");
+        let plot = anacomp_recorder::XyPlot {
+            title: &t,
+            x_label: &x_label,
+            y_label: &y,
+            curves: curves
+                .iter()
+                .map(|(l, p)| anacomp_recorder::Curve {
+                    label: l,
+                    points: p,
+                })
+                .collect(),
+        };
+        anacomp_recorder::write_xy_plot(&path, &plot)?;
+    }
+    Ok(())
+}
