@@ -648,6 +648,7 @@ fn fig16_matches_the_unscaled_equations() {
     // ---- every pot of the sheet: present unless blank, on the sheet's gain,
     // at the printed setting (or the reading's correction) rescaled by the
     // patch's max values, and equal to the coefficient sheet's value.
+    let sheet_max = MaxValues::load(repo("scaling/er1193-max-values.yaml")).unwrap();
     let mut terms: Vec<(String, String, f64)> = Vec::new();
     let mut k49_50 = BTreeMap::new();
     let mut worst = (0.0f64, 0u32);
@@ -667,7 +668,6 @@ fn fig16_matches_the_unscaled_equations() {
             PotStatus::Inconsistent => pot.expected_setting.expect("corrected setting"),
             _ => pot.setting.expect("printed setting").magnitude(),
         };
-        let sheet_max = MaxValues::load(repo("scaling/er1193-max-values.yaml")).unwrap();
         let want = printed * max.ratio(&expr.ratio, &name).unwrap()
             / sheet_max.ratio(&expr.ratio, &name).unwrap();
         assert!(
