@@ -38,16 +38,44 @@ notes: |
 machine:
   preset: er1193
 elements:
+  - id: I
+    kind: noise
+    intensity: 0
+    seed: 1
+    variable: Vstar
+    max: 1.0
+    units: "V*"
+    definition: "white-noise input i(t) of the weighting filter (V* of eq (10))"
+    equation: "Appendix A (10)"
+    note: "intensity 0: the recorded runs use the impulse as ICs. For statistics give the intensity (the report's convention, one-sided unit density, is q = π: anacomp stats --intensity 3.141592653589793); docs/spectra.md"
+  - id: P56
+    kind: pot
+    number: 56
+    input: I
+    setting: 0.05
+    definition: "V*_m / ∫V* max"
+    equation: "Appendix A (10)"
+    note: "not in the report's table: the white noise into the ∫V* integrator (1/20)"
+  - id: P57
+    kind: pot
+    number: 57
+    input: I
+    setting: 0.018158415959529096
+    definition: "C4 (V*_m / V_wm)"
+    equation: "Appendix A (10)"
+    note: "not in the report's table: the white noise's direct path √3K/τ into V_w (C4/100); an impulse of area A through it is the IC of Vw_n"
   # =================== (10) weighting filter: the input stage ===================
   - id: intI_n
     kind: integrator
+    inputs:
+      - { from: P56, gain: 1 }
     ic: -0.5
     variable: intVstar
     max: 20.0
     units: "V*·s"
     definition: "−∫V* dt / 20"
     equation: "Appendix A (10)"
-    note: "no input: the impulse area 10 is this IC (white-noise input zero after it); validation warns integrator-no-input, intended. Printed max 1.90 would need IC 5.26 MU."
+    note: "the impulse area 10 is this IC (the white-noise input I is zero in the impulse runs). Printed max 1.90 would need IC 5.26 MU."
   - id: Vwd
     kind: summer
     inputs:
@@ -64,6 +92,7 @@ elements:
     kind: integrator
     inputs:
       - { from: P55, gain: 1 }
+      - { from: P57, gain: 1 }
     ic: -0.18158415959529095
     variable: Vw
     max: 100.0

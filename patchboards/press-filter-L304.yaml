@@ -39,9 +39,37 @@ notes: |
 machine:
   preset: er1193
 elements:
+  - id: I
+    kind: noise
+    intensity: 0
+    seed: 1
+    variable: Vstar
+    max: 1.0
+    units: "V*"
+    definition: "white-noise input i(t) of the weighting filter (V* of eq (10))"
+    equation: "Appendix A (10)"
+    note: "intensity 0: the recorded runs use the impulse as ICs. For statistics give the intensity (the report's convention, one-sided unit density, is q = π: anacomp stats --intensity 3.141592653589793); docs/spectra.md"
+  - id: P56
+    kind: pot
+    number: 56
+    input: I
+    setting: 0.05
+    definition: "V*_m / ∫V* max"
+    equation: "Appendix A (10)"
+    note: "not in the report's table: the white noise into the ∫V* integrator (1/20)"
+  - id: P57
+    kind: pot
+    number: 57
+    input: I
+    setting: 0.018158415959529096
+    definition: "C4 (V*_m / V_wm)"
+    equation: "Appendix A (10)"
+    note: "not in the report's table: the white noise's direct path √3K/τ into V_w (C4/100); an impulse of area A through it is the IC of Vw_n"
   # ---- int V*: the impulse area as an IC -----------------------------------
   - id: intI_n
     kind: integrator
+    inputs:
+      - { from: P56, gain: 1 }
     ic: -0.5
     variable: intVstar
     max: 20.0
@@ -67,6 +95,7 @@ elements:
     kind: integrator
     inputs:
       - { from: P55, gain: 1 }
+      - { from: P57, gain: 1 }
     ic: -0.18158415959529095
     variable: Vw
     max: 100.0

@@ -402,7 +402,8 @@ fn figures_1_and_16_run_overload_free_with_every_amplifier_in_use() {
     let cases: [RunCase; 2] = [
         (
             "patchboards/er1193-fig16.yaml",
-            &[("integrator-no-input", "intI_n")],
+            // The white-noise input I feeds intI_n; its intensity is 0 in these impulse runs.
+            &[],
             &[(
                 "msBM",
                 "the report's own scale for the BM mean square (pot 50, σ_BMm = 2e7 N·m) \
@@ -411,10 +412,7 @@ fn figures_1_and_16_run_overload_free_with_every_amplifier_in_use() {
         ),
         (
             "patchboards/er1193-fig1.yaml",
-            &[
-                ("integrator-no-input", "intI_n"),
-                ("algebraic-loop", "Vd_n"),
-            ],
+            &[("algebraic-loop", "Vd_n")],
             &[],
         ),
     ];

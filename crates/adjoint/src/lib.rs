@@ -72,7 +72,7 @@ pub struct Adjoint {
 pub enum AdjointError {
     #[error("no element `{name}` (the {role})")]
     NotFound { role: &'static str, name: String },
-    #[error("the input `{name}` is a {kind}; the input point is the noise generator or reference where the input enters the system")]
+    #[error("the input `{name}` is a {kind}; the input point is the signal where the input enters the system (a noise generator, or the output that carries the input)")]
     InputKind { name: String, kind: &'static str },
     #[error("the output `{name}` is a {kind}; the output of interest must be an amplifier (summer, inverter or integrator)")]
     OutputKind { name: String, kind: &'static str },
@@ -128,10 +128,10 @@ pub fn adjoint(net: &Netlist, req: &Request) -> Result<Adjoint, AdjointError> {
     let s = find("input", &req.input)?;
     let y = find("output", &req.output)?;
     let kind = |i: usize| &net.elements[i].kind;
-    if !matches!(
-        kind(s),
-        ElementKind::Noise { .. } | ElementKind::Reference { .. }
-    ) {
+    // Any output can be the input point: the network that generates it (a
+    // shaping filter, say) is cut off there, as in the report's Figure 2,
+    // whose input is V_w itself. A pot is a gain, not a signal, so it cannot.
+    if matches!(kind(s), ElementKind::Pot { .. }) {
         return Err(AdjointError::InputKind {
             name: req.input.clone(),
             kind: kind(s).name(),
@@ -177,6 +177,15 @@ pub fn adjoint(net: &Netlist, req: &Request) -> Result<Adjoint, AdjointError> {
         return Err(AdjointError::Unreachable {
             input: req.input.clone(),
             output: req.output.clone(),
+        });
+    }
+    if let Some(src) = kind(s).sources().iter().find(|x| fwd[x.index()]) {
+        return Err(AdjointError::Nonlinear {
+            element: req.input.clone(),
+            why: format!(
+                "the input point is inside a feedback loop (it reads {}, which depends on it); choose the signal where the input enters",
+                net.elements[src.index()].name
+            ),
         });
     }
     let mut bwd = vec![false; n];

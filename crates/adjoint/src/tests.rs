@@ -359,15 +359,19 @@ fn refuses_what_has_no_adjoint() {
     )
     .unwrap_err();
     assert!(e.to_string().contains("`W`"), "{e}");
+    // X reads itself through PA: it cannot be the input point.
+    let looped = format!(
+        "{HEAD}elements:\n  - {{id: U, kind: noise, intensity: 0, seed: 1}}\n  - {{id: X, kind: integrator, inputs: [{{from: PA}}, {{from: U}}]}}\n  - {{id: PA, kind: pot, setting: 0.5, input: X}}\n  - {{id: Y, kind: inverter, inputs: [{{from: X}}]}}\nrecorder:\n  channels: [{{signal: Y}}]\n"
+    );
     let e = adjoint(
-        &net_of(&two_noises),
+        &net_of(&looped),
         &Request {
             input: "X".into(),
-            output: "X".into(),
+            output: "Y".into(),
             t2: 1.0,
             mean_square: false,
         },
     )
     .unwrap_err();
-    assert!(matches!(e, crate::AdjointError::InputKind { .. }), "{e}");
+    assert!(e.to_string().contains("inside a feedback loop"), "{e}");
 }

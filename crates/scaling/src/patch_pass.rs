@@ -16,7 +16,7 @@ use crate::time_scale::TimeScale;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum PassError {
     #[error(
-        "integrator {integrator}: its input from {source_id} needs an effective gain of {needed} after time scaling, \
+        "amplifier {integrator}: its input from {source_id} would need an effective gain of {needed}, \
          more than the machine can give with parallel inputs of gain {max_gain} (limit 8 inputs)"
     )]
     GainTooLarge {

@@ -73,7 +73,7 @@ pub fn scaled_adjoint(
         ..RunOptions::default()
     };
     let trial = run(&raw, &prog, &opts)?;
-    let factors: Vec<(String, f64)> = trial
+    let wanted: Vec<(String, f64)> = trial
         .peaks
         .iter()
         .filter(|p| {
@@ -93,16 +93,56 @@ pub fn scaled_adjoint(
             )
         })
         .collect();
-    let file = rescale_amplitudes(&adj.file, &raw, &factors)?;
-    let scaled = netlist_of(&file)?;
-    let prog = Program::compile(&scaled).map_err(|e| StatsError::Generated(e.to_string()))?;
-    let check = run(&scaled, &prog, &opts)?;
-    if let Some(o) = check.overloads.first() {
-        return Err(StatsError::StillOverloads {
-            element: o.element.clone(),
-            peak: o.peak,
-        });
+    // The adjoint variables can differ in size by more than the machine's
+    // gains can bridge between neighbours. Then blend the factors towards
+    // one common factor (s^α · s₀^(1−α)) until the rescaled patch can be set
+    // up, as an operator would settle for some amplifiers below their best
+    // range.
+    let mut last_err = None;
+    let mut chosen = None;
+    // α = 0 is one factor for all, set by the largest peak: it changes no
+    // gain, so it can always be patched.
+    let uniform = wanted.iter().map(|w| w.1).fold(f64::INFINITY, f64::min);
+    for alpha in [1.0, 0.75, 0.5, 0.25, 0.0] {
+        let factors: Vec<(String, f64)> = wanted
+            .iter()
+            .map(|(n, f)| {
+                (
+                    n.clone(),
+                    if alpha == 1.0 {
+                        *f
+                    } else {
+                        nice_factor(f.powf(alpha) * uniform.powf(1.0 - alpha))
+                    },
+                )
+            })
+            .collect();
+        let attempt = rescale_amplitudes(&adj.file, &raw, &factors)
+            .map_err(StatsError::from)
+            .and_then(|file| {
+                let scaled = netlist_of(&file)?;
+                let prog =
+                    Program::compile(&scaled).map_err(|e| StatsError::Generated(e.to_string()))?;
+                let check = run(&scaled, &prog, &opts)?;
+                if let Some(o) = check.overloads.first() {
+                    return Err(StatsError::StillOverloads {
+                        element: o.element.clone(),
+                        peak: o.peak,
+                    });
+                }
+                Ok((file, scaled, check))
+            });
+        match attempt {
+            Ok(ok) => {
+                chosen = Some(ok);
+                break;
+            }
+            Err(e) => last_err = Some(e),
+        }
     }
+    let Some((file, scaled, check)) = chosen else {
+        return Err(last_err.expect("at least one attempt"));
+    };
     let max_of = |id: &str| {
         scaled
             .find(id)
@@ -124,6 +164,12 @@ pub fn scaled_adjoint(
         w_per_mu,
         ms_per_mu,
     })
+}
+
+/// 1 / (an operator's round max value) nearest above 1/f: factors stay
+/// reciprocals of round numbers after compression.
+fn nice_factor(f: f64) -> f64 {
+    1.0 / round_up_nice(1.0 / f)
 }
 
 /// A weighting function from one adjoint run: W(t2, t2 − t̄) on the t̄ grid,

@@ -46,11 +46,23 @@ impl<'a> LinearModel<'a> {
                     .ok_or_else(|| StatsError::NotFound { name: o.clone() })
             })
             .collect::<Result<Vec<_>, _>>()?;
+        // Only integrators the outputs depend on: the rest (a mean-square
+        // circuit downstream, say) may be nonlinear and does not matter.
+        let mut needed = vec![false; net.elements.len()];
+        let mut stack: Vec<usize> = output_slots.clone();
+        while let Some(v) = stack.pop() {
+            if std::mem::replace(&mut needed[v], true) {
+                continue;
+            }
+            stack.extend(net.elements[v].kind.sources().iter().map(|x| x.index()));
+        }
+        let slots: Vec<u32> = prog.state_slots().collect();
         let mut states = Vec::new();
         let mut clocks = Vec::new();
         for k in 0..prog.n_states() {
             match prog.state_kind(k) {
-                StateKind::Integrator { .. } => states.push(k),
+                StateKind::Integrator { .. } if needed[slots[k] as usize] => states.push(k),
+                StateKind::Integrator { .. } => {}
                 StateKind::TimeBase { start, rate } => clocks.push((k, start, rate)),
             }
         }
