@@ -288,7 +288,9 @@ fn write_traces(net: &Netlist, run: &Run, csv: &Path, png: bool) -> anyhow::Resu
                     label: &c.label,
                     units: &c.units,
                     values: &c.values,
-                    full_scale: c.max,
+                    // A chart scale sets the recorder's attenuator: the lane spans
+                    // five divisions either side of zero, as on the paper.
+                    full_scale: c.per_div.map(|p| 5.0 * p).unwrap_or(c.max),
                     per_division: c.per_div,
                 })
                 .collect(),
