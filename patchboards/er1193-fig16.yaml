@@ -357,6 +357,8 @@ elements:
       - { from: P18, gain: 4 }
       - { from: P19, gain: 10 }
       - { from: P23, gain: 10 }
+      - { from: P58, gain: 10 }
+      - { from: P59, gain: 10 }
     variable: betadd
     max: 8.0
     units: "rad/s^2"
@@ -447,6 +449,22 @@ elements:
     definition: "g_21/m_2 (A_1m/β̇_m)"
     equation: "Appendix A (3)"
     note: "ratio read A_1m/β̈_m; enters −g2/m2 A1 (readings §5: the sign that gives near-critical damping)"
+  - id: P58
+    kind: pot
+    number: 58
+    input: alpha_n
+    setting: 0
+    definition: "g_41/m_2 (α_m/β̈_m)"
+    equation: "Appendix A (3)"
+    note: "not in the report's table: the α feedback g4 of eq (3) (Figure 13), 0 at the nominal gains. Coefficient g4 × 1056 × 0.2/8 = 26.4 g4 on ×10: g4 = 0.379 × setting. Enters +g4/m2 α, the sign eq (3) prints (fed from −α; the other sign is in docs/results.md)"
+  - id: P59
+    kind: pot
+    number: 59
+    input: Yd_n
+    setting: 0
+    definition: "g_31/m_2 (Ẏ_m/β̈_m)"
+    equation: "Appendix A (3)"
+    note: "not in the report's table: the drift-rate feedback g3 of eq (3) (Figure 14), 0 at the nominal gains. Coefficient g3 × 1056 × 0.5/8 = 66 g3 on ×10: g3 = 0.1515 × setting. Enters +g3/m2 Ẏ, the sign eq (3) prints (fed from −Ẏ; docs/results.md)"
 
   # ====================== (4) lateral acceleration (accelerometer) ==============
   # The summer adds -Ydd, -eta, +Ad, -etadd, +A1, +phidd, +phi and inverts: its
