@@ -721,7 +721,7 @@ pub fn adjoint(net: &Netlist, req: &Request) -> Result<Adjoint, AdjointError> {
     }
     let max_ic = ics.iter().map(|x| x.1.abs()).fold(0.0, f64::max);
     let impulse_scale = if max_ic > 0.5 {
-        1.0 / nice_up(2.0 * max_ic)
+        1.0 / anacomp_scaling::round_up_nice(2.0 * max_ic)
     } else {
         1.0
     };
@@ -914,20 +914,7 @@ fn coefficient_value(net: &Netlist, c: usize, t: f64) -> f64 {
         ElementKind::TimeBase { start, rate } => start + rate * t,
         ElementKind::Reference { value } => *value,
         ElementKind::Pot { setting, input, .. } => setting * v(input),
-        ElementKind::Function { input, table } => {
-            let x = v(input);
-            let n = table.len();
-            if x <= table[0].0 {
-                table[0].1
-            } else if x >= table[n - 1].0 {
-                table[n - 1].1
-            } else {
-                let i = table.partition_point(|p| p.0 <= x);
-                let (x0, y0) = table[i - 1];
-                let (x1, y1) = table[i];
-                y0 + (y1 - y0) * (x - x0) / (x1 - x0)
-            }
-        }
+        ElementKind::Function { input, table } => anacomp_netlist::interpolate(table, v(input)),
         ElementKind::Summer { inputs } => {
             -inputs.iter().map(|i| i.gain * v(&i.source)).sum::<f64>()
         }
@@ -935,20 +922,6 @@ fn coefficient_value(net: &Netlist, c: usize, t: f64) -> f64 {
         ElementKind::Multiplier { a, b } => v(a) * v(b),
         ElementKind::Integrator { .. } | ElementKind::Noise { .. } => 0.0,
     }
-}
-
-/// The smallest 1, 2, 2.5, 4, 5 or 8 × 10ᵏ at least x (an operator's round number).
-fn nice_up(x: f64) -> f64 {
-    let k = x.log10().floor() as i32;
-    for kk in [k - 1, k, k + 1] {
-        for m in [1.0, 2.0, 2.5, 4.0, 5.0, 8.0] {
-            let c = m * 10f64.powi(kk);
-            if c >= x * (1.0 - 1e-9) {
-                return c;
-            }
-        }
-    }
-    10f64.powi(k + 2)
 }
 
 #[cfg(test)]

@@ -41,15 +41,7 @@ pub fn main(a: AdjointArgs) -> anyhow::Result<ExitCode> {
     let l = common::load(&a.patch, false)?;
     common::print_warnings(&l);
     let net = &l.net;
-    let t2 = a.t2.unwrap_or_else(|| {
-        net.run
-            .modes
-            .iter()
-            .filter(|m| m.mode == anacomp_netlist::Mode::Op)
-            .map(|m| m.duration)
-            .sum::<f64>()
-            / net.run.time_scale
-    });
+    let t2 = a.t2.unwrap_or_else(|| common::op_seconds(net));
     let req = Request {
         input: a.input.clone(),
         output: a.output.clone(),

@@ -77,3 +77,14 @@ pub fn print_warnings(l: &Loaded) {
         eprint!("{}", l.file.render(w));
     }
 }
+
+/// Problem seconds of OP in the patch's mode sequence: the default t2.
+pub fn op_seconds(net: &Netlist) -> f64 {
+    net.run
+        .modes
+        .iter()
+        .filter(|m| m.mode == anacomp_netlist::Mode::Op)
+        .map(|m| m.duration)
+        .sum::<f64>()
+        / net.run.time_scale
+}

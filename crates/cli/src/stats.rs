@@ -16,6 +16,16 @@ pub enum MethodArg {
     MonteCarlo,
 }
 
+impl From<MethodArg> for Method {
+    fn from(m: MethodArg) -> Method {
+        match m {
+            MethodArg::Adjoint => Method::Adjoint,
+            MethodArg::Lyapunov => Method::Lyapunov,
+            MethodArg::MonteCarlo => Method::MonteCarlo,
+        }
+    }
+}
+
 /// Mean square, σ and 3σ of outputs for white noise at an input.
 #[derive(Args)]
 #[command(
@@ -57,20 +67,8 @@ pub fn main(a: StatsArgs) -> anyhow::Result<ExitCode> {
         common::print_warnings(&l);
     }
     let net = &l.net;
-    let t2 = a.t2.unwrap_or_else(|| {
-        net.run
-            .modes
-            .iter()
-            .filter(|m| m.mode == anacomp_netlist::Mode::Op)
-            .map(|m| m.duration)
-            .sum::<f64>()
-            / net.run.time_scale
-    });
-    let method = match a.method {
-        MethodArg::Adjoint => Method::Adjoint,
-        MethodArg::Lyapunov => Method::Lyapunov,
-        MethodArg::MonteCarlo => Method::MonteCarlo,
-    };
+    let t2 = a.t2.unwrap_or_else(|| common::op_seconds(net));
+    let method = Method::from(a.method);
     let req = StatsRequest {
         input: a.input,
         outputs: a.outputs,

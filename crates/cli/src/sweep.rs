@@ -133,15 +133,7 @@ pub fn main(a: SweepArgs) -> anyhow::Result<ExitCode> {
         .map_err(|e| bad(e.to_string()))?
         .file;
     let net = &l.net;
-    let t2 = a.t2.unwrap_or_else(|| {
-        net.run
-            .modes
-            .iter()
-            .filter(|m| m.mode == anacomp_netlist::Mode::Op)
-            .map(|m| m.duration)
-            .sum::<f64>()
-            / net.run.time_scale
-    });
+    let t2 = a.t2.unwrap_or_else(|| common::op_seconds(net));
     // Decide how each name reaches the patch; load the sheets only when needed.
     let mut needs_sheets = false;
     let knobs: Vec<Knob> = axes
@@ -180,11 +172,7 @@ pub fn main(a: SweepArgs) -> anyhow::Result<ExitCode> {
     } else {
         None
     };
-    let method = match a.method {
-        MethodArg::Adjoint => Method::Adjoint,
-        MethodArg::Lyapunov => Method::Lyapunov,
-        MethodArg::MonteCarlo => Method::MonteCarlo,
-    };
+    let method = Method::from(a.method);
     let grid: Vec<Vec<f64>> = match axes.len() {
         1 => axes[0].values.iter().map(|&x| vec![x]).collect(),
         _ => axes[1]

@@ -279,3 +279,22 @@ impl Netlist {
         &self.elements[id.index()].name
     }
 }
+
+/// A function generator's table at `x`: piecewise linear between the
+/// breakpoints and held constant beyond the end points, as a diode function
+/// generator saturates. Shared by the compiled program and the passes that
+/// evaluate coefficient networks.
+#[inline]
+pub fn interpolate(table: &[(f64, f64)], x: f64) -> f64 {
+    let n = table.len();
+    if x <= table[0].0 {
+        return table[0].1;
+    }
+    if x >= table[n - 1].0 {
+        return table[n - 1].1;
+    }
+    let i = table.partition_point(|p| p.0 <= x);
+    let (x0, y0) = table[i - 1];
+    let (x1, y1) = table[i];
+    y0 + (y1 - y0) * (x - x0) / (x1 - x0)
+}

@@ -360,22 +360,7 @@ fn dot(entries: &[(u32, f64)], x: &[f64]) -> f64 {
     acc
 }
 
-/// Piecewise-linear table lookup, held constant beyond the end points as a
-/// diode function generator saturates.
-#[inline]
-pub(crate) fn interpolate(table: &[(f64, f64)], x: f64) -> f64 {
-    let n = table.len();
-    if x <= table[0].0 {
-        return table[0].1;
-    }
-    if x >= table[n - 1].0 {
-        return table[n - 1].1;
-    }
-    let i = table.partition_point(|p| p.0 <= x);
-    let (x0, y0) = table[i - 1];
-    let (x1, y1) = table[i];
-    y0 + (y1 - y0) * (x - x0) / (x1 - x0)
-}
+pub(crate) use anacomp_netlist::interpolate;
 
 /// Gaussian elimination with partial pivoting on a row-major k×k matrix;
 /// the solution replaces `b`. Returns false on a singular matrix.
