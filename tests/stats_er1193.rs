@@ -1,0 +1,568 @@
+//! tests/stats_er1193.rs: the statistics of ER-1193 Figure 16 (test target
+//! `stats_er1193` of anacomp-cli), written up in docs/spectra.md and
+//! docs/results.md.
+//!
+//! - the three methods of `anacomp stats` agree on Figure 16 at 10 s with the
+//!   report's input convention, q = π (one-sided unit density);
+//! - the Press filter with q = π gives Var(V_w) = σ² for both patches;
+//! - Figure 16's own mean-square integrators (pots 49/50, eqs (8)/(9)) read
+//!   10 × (3.14/π) × the variance: the factor of 10 is the reading tested;
+//! - eq (17): ∫₀^∞ |Y(jω)|² G_xx dω from the state-space model equals the
+//!   stationary adjoint and Lyapunov mean squares;
+//! - the L = 1000 patch is Figure 16 with the L = 1000 filter stage;
+//! - the trends docs/results.md reports for Figures 6, 7, 13, 14, 15.
+//!
+//! `make_figures` (ignored) writes the overlay charts of docs/figures/ that
+//! the CLI cannot draw in one call: `cargo test --release -p anacomp-cli
+//! --test stats_er1193 -- --ignored`.
+
+use std::f64::consts::PI;
+use std::path::PathBuf;
+
+use anacomp_netlist::{validate, ElementKind, Netlist, ValidateOptions};
+use anacomp_program::Program;
+use anacomp_run::{run, Integrator, Record, Run, RunOptions};
+use anacomp_stats::{output_stats, LinearModel, Method, OutputStats, StatsRequest};
+use nalgebra::Complex;
+
+const FIG16: &str = "patchboards/er1193-fig16.yaml";
+const FIG16_L1000: &str = "patchboards/er1193-fig16-L1000.yaml";
+
+/// The report's white noise: one-sided density G_ii = 1, i.e. two-sided
+/// intensity q = π (docs/spectra.md).
+const Q: f64 = PI;
+
+/// The 3.14 printed in Appendix A eqs (8), (9) and pots 49/50 (not π).
+#[allow(clippy::approx_constant)]
+const PRINTED_PI: f64 = 3.14;
+
+fn repo(rel: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../..")
+        .join(rel)
+}
+
+fn load(rel: &str) -> Netlist {
+    let patch =
+        anacomp_patch::load_file(&repo(rel)).unwrap_or_else(|e| panic!("{rel} does not load: {e}"));
+    let (net, _) = validate(&patch, ValidateOptions::default())
+        .unwrap_or_else(|e| panic!("{rel} does not validate:\n{e}"));
+    net
+}
+
+fn set_pot(net: &mut Netlist, name: &str, value: f64) {
+    let i = net.find(name).unwrap_or_else(|| panic!("no {name}"));
+    match &mut net.elements[i.index()].kind {
+        ElementKind::Pot { setting, .. } => *setting = value,
+        _ => panic!("{name} is not a pot"),
+    }
+}
+
+fn pot(net: &Netlist, name: &str) -> f64 {
+    let i = net.find(name).unwrap_or_else(|| panic!("no {name}"));
+    match net.elements[i.index()].kind {
+        ElementKind::Pot { setting, .. } => setting,
+        _ => panic!("{name} is not a pot"),
+    }
+}
+
+fn max_of(net: &Netlist, name: &str) -> f64 {
+    net.element(net.find(name).unwrap())
+        .scale
+        .as_ref()
+        .map(|s| s.max)
+        .unwrap_or_else(|| panic!("{name} has no max"))
+}
+
+fn stats(
+    net: &Netlist,
+    outputs: &[&str],
+    t2: f64,
+    method: Method,
+    runs: usize,
+) -> Vec<OutputStats> {
+    output_stats(
+        net,
+        &StatsRequest {
+            input: "I".into(),
+            outputs: outputs.iter().map(|s| s.to_string()).collect(),
+            t2,
+            intensity: Some(Q),
+            method,
+            runs,
+            seed: 1,
+            dt: None,
+        },
+    )
+    .unwrap_or_else(|e| panic!("stats failed: {e}"))
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
+
+/// The deterministic 10 × impulse run of a patch (its own run section).
+fn impulse_run(net: &Netlist, until: f64, sample: f64) -> Run {
+    let prog = Program::compile(net).expect("compiles");
+    run(
+        net,
+        &prog,
+        &RunOptions {
+            integrator: Some(Integrator::Dopri5 {
+                rtol: 1e-9,
+                atol: 1e-12,
+            }),
+            until: Some(until),
+            sample: Some(sample),
+            record: Record::All,
+            ..RunOptions::default()
+        },
+    )
+    .expect("runs")
+}
+
+/// g2 → pot 23: (g2/m2)(A_1m/β̈_m) on ×10, 1/m2 = 1056 (pot 17), A_1m = 1, β̈_m = 8.
+fn p23_for(g2: f64) -> f64 {
+    g2 * 1056.0 / 8.0 / 10.0
+}
+
+#[test]
+fn fig16_adjoint_lyapunov_and_monte_carlo_agree_at_10_s() {
+    let net = load(FIG16);
+    let outs = ["BM", "Yd"];
+    let adj = stats(&net, &outs, 10.0, Method::Adjoint, 0);
+    let lya = stats(&net, &outs, 10.0, Method::Lyapunov, 0);
+    // N = 2000 seeded runs, the CLI's default.
+    let mc = stats(&net, &outs, 10.0, Method::MonteCarlo, 2000);
+    for k in 0..2 {
+        let (a, l, m) = (&adj[k], &lya[k], &mc[k]);
+        let d = rel(a.mean_square, l.mean_square);
+        assert!(
+            d < 1e-4,
+            "{}: adjoint {:e} vs Lyapunov {:e}: relative {d:e} (tolerance 1e-4)",
+            a.output,
+            a.mean_square,
+            l.mean_square
+        );
+        let (lo, hi) = m.interval_99.expect("Monte Carlo interval");
+        assert!(
+            lo <= a.mean_square && a.mean_square <= hi,
+            "{}: adjoint {:e} outside the Monte Carlo 99 % interval [{lo:e}, {hi:e}] (N = 2000)",
+            a.output,
+            a.mean_square
+        );
+    }
+    // The numbers quoted in docs/spectra.md and docs/results.md (0.1 %).
+    assert!(
+        rel(adj[0].sigma, 3.588e5) < 1e-3,
+        "σ_BM = {:e}, documented 3.588e5 N·m (tolerance 0.1 %)",
+        adj[0].sigma
+    );
+    assert!(
+        rel(adj[1].sigma, 0.1482) < 1e-3,
+        "σ_Ẏ = {}, documented 0.1482 m/s (tolerance 0.1 %)",
+        adj[1].sigma
+    );
+}
+
+#[test]
+fn press_filter_with_q_pi_has_variance_sigma_squared() {
+    // Stationary V_w (t2 = 30 τ or more) from the Lyapunov equation of each
+    // patch's filter stage: Var(V_w) = σ² when q = π, i.e. G_ii = 1.
+    for (rel_path, sigma) in [(FIG16, 1.414), (FIG16_L1000, 2.5)] {
+        let net = load(rel_path);
+        let v = stats(&net, &["Vw"], 80.0, Method::Lyapunov, 0)[0].mean_square;
+        let d = rel(v, sigma * sigma);
+        assert!(
+            d < 1e-6,
+            "{rel_path}: Var(V_w) = {v} with q = π, σ² = {} (relative {d:e}, tolerance 1e-6)",
+            sigma * sigma
+        );
+    }
+}
+
+#[test]
+fn fig16_mean_square_integrators_read_ten_times_the_variance() {
+    let net = load(FIG16);
+    // Pots 49/50 are (3.14/10) Ẏ_m²/σ²_Ẏm and (3.14/10) BM_m²/σ²_BMm with the
+    // patch's max values (Ẏ_m = 0.5, σ_Ẏm = 1.0, BM_m = σ_BMm = 2e7).
+    let p49 = PRINTED_PI / 10.0 * max_of(&net, "Yd").powi(2) / max_of(&net, "msYd");
+    let p50 = PRINTED_PI / 10.0 * max_of(&net, "BM").powi(2) / max_of(&net, "msBM");
+    assert!(
+        (pot(&net, "P49") - p49).abs() < 1e-12 && (pot(&net, "P50") - p50).abs() < 1e-12,
+        "pots 49/50 = {}, {} but (3.14/10) × max ratios = {p49}, {p50} (tolerance 1e-12)",
+        pot(&net, "P49"),
+        pot(&net, "P50")
+    );
+    let r = impulse_run(&net, 10.0, 0.01);
+    let read = |n: &str| r.trace(n).unwrap().last().unwrap() * max_of(&net, n);
+    let adj = stats(&net, &["Yd", "BM"], 10.0, Method::Adjoint, 0);
+    // Expected reading: channel = (3.14/10) ∫(10 W*)² = 10 × (3.14/π) × π∫W*².
+    let factor = 10.0 * PRINTED_PI / PI;
+    for (ch, s) in [("msYd", &adj[0]), ("msBM", &adj[1])] {
+        let ratio = read(ch) / s.mean_square;
+        assert!(
+            rel(ratio, factor) < 1e-5,
+            "{ch}: channel/σ² = {ratio}, expected 10 × 3.14/π = {factor} (tolerance 1e-5 relative)"
+        );
+        // The two other readings of the printed factor are a decade off.
+        assert!(
+            (ratio / 1.0).log10().abs() > 0.9 && (ratio / 100.0).log10().abs() > 0.9,
+            "{ch}: ratio {ratio} should be a decade from 1 and from 100"
+        );
+        let sigma2 = read(ch) / factor;
+        assert!(
+            rel(sigma2, s.mean_square) < 1e-5,
+            "{ch}: channel/(10 × 3.14/π) = {sigma2:e} vs adjoint {:e} (tolerance 1e-5)",
+            s.mean_square
+        );
+    }
+}
+
+/// ∫₀^∞ |Y(jω)|² G_xx dω (machine units), G_xx = q/π, by the midpoint rule on
+/// ω = ω0 tan θ; Y(jω) = C (jωI − A)⁻¹ B for each output row of C.
+fn eq17(net: &Netlist, outputs: &[&str], q: f64) -> Vec<f64> {
+    let outs: Vec<String> = outputs.iter().map(|s| s.to_string()).collect();
+    let mut m = LinearModel::new(net, "I", &outs).expect("linear model");
+    let (a, b, c, d) = m.at(0.0).expect("state space");
+    assert!(
+        d.iter().all(|x| x.abs() < 1e-12),
+        "direct feedthrough D = {d}: the integral would diverge (tolerance 1e-12)"
+    );
+    let n = a.nrows();
+    let gxx = q / PI;
+    let w0 = 1.0;
+    let steps = 200_000;
+    let h = (PI / 2.0) / steps as f64;
+    let ac = a.map(|x| Complex::new(x, 0.0));
+    let bc = b.map(|x| Complex::new(x, 0.0));
+    let cc = c.map(|x| Complex::new(x, 0.0));
+    let mut sum = vec![0.0; outputs.len()];
+    for k in 0..steps {
+        let th = (k as f64 + 0.5) * h;
+        let w = w0 * th.tan();
+        let jac = w0 / th.cos().powi(2);
+        let mut mtx = -ac.clone();
+        for i in 0..n {
+            mtx[(i, i)] += Complex::new(0.0, w);
+        }
+        let x = mtx.lu().solve(&bc).expect("jωI − A is regular");
+        let y = &cc * x;
+        for (r, s) in sum.iter_mut().enumerate() {
+            *s += y[r].norm_sqr() * gxx * jac * h;
+        }
+    }
+    sum
+}
+
+#[test]
+fn eq17_frequency_integral_equals_the_stationary_mean_square() {
+    let net = load(FIG16);
+    let outs = ["BM", "Yd"];
+    let freq = eq17(&net, &outs, Q);
+    // Stationary limit: slowest root −0.121 s⁻¹, so at 80 s the transient
+    // of the variance is below e^(−2·0.121·80) ≈ 4e-9.
+    let adj = stats(&net, &outs, 80.0, Method::Adjoint, 0);
+    let lya = stats(&net, &outs, 80.0, Method::Lyapunov, 0);
+    for (k, o) in outs.iter().enumerate() {
+        let ymax = max_of(&net, o);
+        let f = freq[k] * ymax * ymax;
+        let da = rel(f, adj[k].mean_square);
+        let dl = rel(f, lya[k].mean_square);
+        eprintln!(
+            "eq17 {o}: ∫|Y|²G dω = {f:e}, adjoint(80 s) = {:e} ({da:e}), Lyapunov(80 s) = {:e} ({dl:e})",
+            adj[k].mean_square, lya[k].mean_square
+        );
+        assert!(
+            da < 1e-5 && dl < 1e-5,
+            "eq (17) for {o}: {f:e} vs adjoint {:e} ({da:e}) and Lyapunov {:e} ({dl:e}) (tolerance 1e-5 relative)",
+            adj[k].mean_square,
+            lya[k].mean_square
+        );
+    }
+}
+
+#[test]
+fn l1000_patch_is_fig16_with_the_l1000_filter() {
+    let a = load(FIG16);
+    let b = load(FIG16_L1000);
+    let f = load("patchboards/press-filter-L1000.yaml");
+    let filter = ["P52", "P53", "P54", "P55", "P56", "P57"];
+    for e in &a.elements {
+        if let ElementKind::Pot { setting, .. } = e.kind {
+            let name = &e.name;
+            let other = if filter.contains(&name.as_str()) {
+                pot(&f, name)
+            } else {
+                setting
+            };
+            assert!(
+                (pot(&b, name) - other).abs() < 1e-15,
+                "{name}: {} in the L1000 patch, expected {other} (tolerance 1e-15)",
+                pot(&b, name)
+            );
+        }
+    }
+    let adj = stats(&b, &["BM", "Yd"], 10.0, Method::Adjoint, 0);
+    let lya = stats(&b, &["BM", "Yd"], 10.0, Method::Lyapunov, 0);
+    for k in 0..2 {
+        let d = rel(adj[k].mean_square, lya[k].mean_square);
+        assert!(
+            d < 1e-4,
+            "L1000 {}: adjoint {:e} vs Lyapunov {:e} (tolerance 1e-4)",
+            adj[k].output,
+            adj[k].mean_square,
+            lya[k].mean_square
+        );
+    }
+    // Figure 15: larger L increases the bending moment strongly.
+    let s304 = stats(&a, &["BM"], 10.0, Method::Adjoint, 0)[0].sigma;
+    assert!(
+        adj[0].sigma > 1.5 * s304,
+        "σ_BM(L = 1000) = {:e} should exceed 1.5 × σ_BM(L = 304) = {:e}",
+        adj[0].sigma,
+        s304
+    );
+}
+
+#[test]
+fn trends_of_figures_6_13_and_14() {
+    let base = load(FIG16);
+    // Figure 6: the BM mean square rises with g2.
+    let mut last = 0.0;
+    for g2 in [0.016, 0.023, 0.031, 0.039, 0.043] {
+        let mut net = base.clone();
+        set_pot(&mut net, "P23", p23_for(g2));
+        let ms = stats(&net, &["BM"], 10.0, Method::Adjoint, 0)[0].mean_square;
+        assert!(
+            ms > last,
+            "σ²_BM({g2}) = {ms:e} should exceed the previous g2's {last:e}"
+        );
+        last = ms;
+    }
+    // Figure 13: α feedback (printed sign) lowers 3σ BM and drift; Figure 14:
+    // a large drift-rate feedback makes the drift diverge.
+    let nominal = stats(&base, &["BM", "Yd"], 10.0, Method::Adjoint, 0);
+    let mut net = base.clone();
+    set_pot(&mut net, "P58", 0.4);
+    let g4 = stats(&net, &["BM", "Yd"], 10.0, Method::Adjoint, 0);
+    assert!(
+        g4[0].sigma < nominal[0].sigma && g4[1].sigma < nominal[1].sigma,
+        "g4 = 0.152: σ = {:e}, {} vs nominal {:e}, {}",
+        g4[0].sigma,
+        g4[1].sigma,
+        nominal[0].sigma,
+        nominal[1].sigma
+    );
+    let mut net = base.clone();
+    set_pot(&mut net, "P59", 0.7);
+    let g3 = stats(&net, &["Yd"], 10.0, Method::Adjoint, 0);
+    assert!(
+        g3[0].sigma > 10.0 * nominal[1].sigma,
+        "g3 = 0.106: σ_Ẏ = {} should exceed 10 × nominal {}",
+        g3[0].sigma,
+        nominal[1].sigma
+    );
+}
+
+// ------------------------------------------------------------------ figures
+
+fn write_csv(path: &str, header: &str, rows: &[Vec<f64>]) {
+    let mut s = String::from(header);
+    s.push('\n');
+    for r in rows {
+        let line: Vec<String> = r.iter().map(|x| format!("{x:.6e}")).collect();
+        s.push_str(&line.join(","));
+        s.push('\n');
+    }
+    std::fs::write(repo(path), s).unwrap();
+}
+
+fn xy(path: &str, title: &str, xl: &str, yl: &str, curves: &[(String, Vec<(f64, f64)>)]) {
+    let plot = anacomp_recorder::XyPlot {
+        title,
+        x_label: xl,
+        y_label: yl,
+        curves: curves
+            .iter()
+            .map(|(l, p)| anacomp_recorder::Curve {
+                label: l,
+                points: p,
+            })
+            .collect(),
+    };
+    anacomp_recorder::write_xy_plot(&repo(path), &plot).unwrap();
+}
+
+/// Weighting functions W*(τ) = trace/10 (physical units per unit impulse).
+fn weighting(net: &Netlist, name: &str, until: f64) -> Vec<(f64, f64)> {
+    let r = impulse_run(net, until, 0.01);
+    let m = max_of(net, name) / 10.0;
+    r.time
+        .iter()
+        .zip(r.trace(name).unwrap())
+        .map(|(&t, &v)| (t, v * m))
+        .collect()
+}
+
+#[test]
+#[ignore]
+fn make_figures() {
+    let base = load(FIG16);
+    let g2s = [0.016, 0.023, 0.031, 0.039, 0.043];
+    // Figures 6 and 7.
+    for (fig, out, yl) in [
+        ("fig06-bm-weighting", "BM", "W*_BM (N·m per unit impulse)"),
+        ("fig07-yd-weighting", "Yd", "W*_Yd (m/s per unit impulse)"),
+    ] {
+        let mut curves = Vec::new();
+        let mut rows: Vec<Vec<f64>> = Vec::new();
+        for g2 in g2s {
+            let mut net = base.clone();
+            set_pot(&mut net, "P23", p23_for(g2));
+            let w = weighting(&net, out, 10.0);
+            if rows.is_empty() {
+                rows = w.iter().map(|p| vec![p.0]).collect();
+            }
+            for (r, p) in rows.iter_mut().zip(&w) {
+                r.push(p.1);
+            }
+            curves.push((format!("g2 = {g2}"), w));
+        }
+        write_csv(
+            &format!("docs/figures/{fig}.csv"),
+            "tau_s,g2_0.016,g2_0.023,g2_0.031,g2_0.039,g2_0.043",
+            &rows,
+        );
+        let title = format!(
+            "ER-1193 Fig. {}: {out} weighting function vs g2 (L = 304)",
+            &fig[3..5]
+        );
+        xy(
+            &format!("docs/figures/{fig}.png"),
+            &title,
+            "tau (s)",
+            yl,
+            &curves,
+        );
+    }
+    // Figures 8, 9 overlay: L = 304 against L = 1000 for BM and Ẏ.
+    let l1k = load(FIG16_L1000);
+    for (fig, out, yl) in [
+        ("fig08-09-bm-L", "BM", "W*_BM (N·m per unit impulse)"),
+        ("fig08-09-yd-L", "Yd", "W*_Yd (m/s per unit impulse)"),
+    ] {
+        let a = weighting(&base, out, 10.0);
+        let b = weighting(&l1k, out, 10.0);
+        let rows: Vec<Vec<f64>> = a.iter().zip(&b).map(|(p, q)| vec![p.0, p.1, q.1]).collect();
+        write_csv(
+            &format!("docs/figures/{fig}.csv"),
+            "tau_s,L304,L1000",
+            &rows,
+        );
+        xy(
+            &format!("docs/figures/{fig}.png"),
+            &format!("ER-1193 Figs. 8/9: {out} weighting function, L = 304 vs L = 1000"),
+            "tau (s)",
+            yl,
+            &[
+                ("L = 304, sigma = 1.414".into(), a),
+                ("L = 1000, sigma = 2.5".into(), b),
+            ],
+        );
+    }
+    // Figure 12: bending mode removed and accelerometer location X_A.
+    // Pot 29 = ω_A² X_A (φ̈_m/Ä_1m) on ×1 with Figure 16's Ä_1m = 500 and
+    // ω_A² = 2704: X_A = setting × 500/(2704 × 0.01) = 18.49 × setting.
+    // Set directly (pot id): the sheet's forward pass would use Ä_1m = 400.
+    let cases: Vec<(String, Vec<(&str, f64)>)> = vec![
+        ("nominal (1 mode, X_A = 0)".into(), vec![]),
+        (
+            "no bending (P43 = P44 = 0)".into(),
+            vec![("P43", 0.0), ("P44", 0.0)],
+        ),
+        ("X_A = 5 m (P29 = 0.2704)".into(), vec![("P29", 0.2704)]),
+        ("X_A = 10 m (P29 = 0.5408)".into(), vec![("P29", 0.5408)]),
+    ];
+    let mut bm_curves = Vec::new();
+    let mut yd_curves = Vec::new();
+    let mut rows = Vec::new();
+    for (ci, (label, pots)) in cases.iter().enumerate() {
+        let mut bm = Vec::new();
+        let mut yd = Vec::new();
+        for g2 in g2s {
+            let mut net = base.clone();
+            set_pot(&mut net, "P23", p23_for(g2));
+            for (p, v) in pots {
+                set_pot(&mut net, p, *v);
+            }
+            let s = stats(&net, &["BM", "Yd"], 10.0, Method::Adjoint, 0);
+            bm.push((g2, s[0].three_sigma));
+            yd.push((g2, s[1].three_sigma));
+            rows.push(vec![ci as f64, g2, s[0].three_sigma, s[1].three_sigma]);
+        }
+        bm_curves.push((label.clone(), bm));
+        yd_curves.push((label.clone(), yd));
+    }
+    write_csv(
+        "docs/figures/fig12-bending-xa.csv",
+        "case(0=nominal;1=no_bending;2=XA_5;3=XA_10),g2,3sigma_BM_Nm,3sigma_Yd_mps",
+        &rows,
+    );
+    xy(
+        "docs/figures/fig12-bm-bending-xa.png",
+        "ER-1193 Fig. 12: 3 sigma BM vs g2 - bending mode, X_A",
+        "g2",
+        "3 sigma BM (N·m)",
+        &bm_curves,
+    );
+    xy(
+        "docs/figures/fig12-yd-bending-xa.png",
+        "ER-1193 Fig. 12: 3 sigma drift vs g2 - bending mode, X_A",
+        "g2",
+        "3 sigma Yd (m/s)",
+        &yd_curves,
+    );
+    // Figure 15: g2 with L varied (the two patches).
+    let mut bm_curves = Vec::new();
+    let mut yd_curves = Vec::new();
+    let mut rows = Vec::new();
+    for (li, (label, net0)) in [("L = 304", &base), ("L = 1000", &l1k)].iter().enumerate() {
+        let mut bm = Vec::new();
+        let mut yd = Vec::new();
+        for g2 in g2s {
+            let mut net = (*net0).clone();
+            set_pot(&mut net, "P23", p23_for(g2));
+            let s = stats(&net, &["BM", "Yd"], 10.0, Method::Adjoint, 0);
+            bm.push((g2, s[0].three_sigma));
+            yd.push((g2, s[1].three_sigma));
+            rows.push(vec![
+                [304.0, 1000.0][li],
+                g2,
+                s[0].three_sigma,
+                s[1].three_sigma,
+            ]);
+        }
+        bm_curves.push((label.to_string(), bm));
+        yd_curves.push((label.to_string(), yd));
+    }
+    write_csv(
+        "docs/figures/fig15-L.csv",
+        "L_m,g2,3sigma_BM_Nm,3sigma_Yd_mps",
+        &rows,
+    );
+    xy(
+        "docs/figures/fig15-bm-L.png",
+        "ER-1193 Fig. 15: 3 sigma BM vs g2, effect of L",
+        "g2",
+        "3 sigma BM (N·m)",
+        &bm_curves,
+    );
+    xy(
+        "docs/figures/fig15-yd-L.png",
+        "ER-1193 Fig. 15: 3 sigma drift vs g2, effect of L",
+        "g2",
+        "3 sigma Yd (m/s)",
+        &yd_curves,
+    );
+}
