@@ -405,6 +405,98 @@ fn weighting(net: &Netlist, name: &str, until: f64) -> Vec<(f64, f64)> {
         .collect()
 }
 
+/// Redraws a CSV written by `anacomp sweep` (two --vary) as one X-Y sheet per
+/// output, with the X axis in physical gain (dial × `xk`), curves by the
+/// second parameter and a short title (the CLI's sheet is titled with the
+/// patch title, which is clipped at this width).
+#[allow(clippy::too_many_arguments)]
+fn redraw(
+    csv: &str,
+    xk: f64,
+    xl: &str,
+    curve: &dyn Fn(f64) -> String,
+    title: &str,
+    pngs: [(&str, &str); 2],
+) {
+    let text = std::fs::read_to_string(repo(csv)).unwrap();
+    for (k, &(out, png)) in pngs.iter().enumerate() {
+        let mut curves: Vec<(f64, Vec<(f64, f64)>)> = Vec::new();
+        for line in text.lines().skip(1) {
+            let f: Vec<&str> = line.split(',').collect();
+            if f[2] != out {
+                continue;
+            }
+            let (x, c, y): (f64, f64, f64) = (
+                f[0].parse().unwrap(),
+                f[1].parse().unwrap(),
+                f[5].parse().unwrap(),
+            );
+            match curves.iter_mut().find(|(v, _)| *v == c) {
+                Some((_, p)) => p.push((x * xk, y)),
+                None => curves.push((c, vec![(x * xk, y)])),
+            }
+        }
+        let named: Vec<(String, Vec<(f64, f64)>)> =
+            curves.into_iter().map(|(c, p)| (curve(c), p)).collect();
+        let yl = if k == 0 {
+            "3 sigma BM (N·m)"
+        } else {
+            "3 sigma Yd (m/s)"
+        };
+        xy(png, &format!("{title}: 3 sigma {out}"), xl, yl, &named);
+    }
+}
+
+#[test]
+#[ignore]
+fn redraw_sweeps() {
+    redraw(
+        "docs/figures/fig10-11-a0.csv",
+        1.0,
+        "g2 (accelerometer gain)",
+        &|c| format!("a0 = {c}"),
+        "ER-1193 Figs. 10/11, a0 varied",
+        [
+            ("BM", "docs/figures/fig10-bm-a0.png"),
+            ("Yd", "docs/figures/fig11-yd-a0.png"),
+        ],
+    );
+    redraw(
+        "docs/figures/fig10-11-a1.csv",
+        1.0,
+        "g2 (accelerometer gain)",
+        &|c| format!("a1 = {c}"),
+        "ER-1193 Figs. 10/11, a1 varied",
+        [
+            ("BM", "docs/figures/fig10-bm-a1.png"),
+            ("Yd", "docs/figures/fig11-yd-a1.png"),
+        ],
+    );
+    // g4 = 10 × P58 / 26.4; g3 = 10 × P59 / 66 (the pots' notes).
+    redraw(
+        "docs/figures/fig13-g4.csv",
+        10.0 / 26.4,
+        "g4 (alpha feedback gain)",
+        &|c| format!("g2 = {c}"),
+        "ER-1193 Fig. 13, alpha feedback",
+        [
+            ("BM", "docs/figures/fig13-g4-BM.png"),
+            ("Yd", "docs/figures/fig13-g4-Yd.png"),
+        ],
+    );
+    redraw(
+        "docs/figures/fig14-g3.csv",
+        10.0 / 66.0,
+        "g3 (drift-rate feedback gain)",
+        &|c| format!("g4 = {:.3}", c * 10.0 / 26.4),
+        "ER-1193 Fig. 14, drift-rate and alpha feedback",
+        [
+            ("BM", "docs/figures/fig14-g3-BM.png"),
+            ("Yd", "docs/figures/fig14-g3-Yd.png"),
+        ],
+    );
+}
+
 #[test]
 #[ignore]
 fn make_figures() {
