@@ -149,6 +149,10 @@ fn figure_2_by_hand_is_the_adjoint_of_figure_1() {
     for (id, ic) in &adj.ics {
         let hand = ic_of(&fig2, id);
         let tool_unit = ic / adj.impulse_scale;
+        println!(
+            "IC {id}: tool {tool_unit:.17e}, Figure 2 {hand:.17e}, relative difference {:.1e}",
+            (tool_unit - hand).abs() / hand.abs()
+        );
         assert!(
             (tool_unit - hand).abs() <= 1e-12 * hand.abs(),
             "IC of {id}: tool {tool_unit:e} (impulse scale {}) vs Figure 2 {hand:e} (tol 1e-12 relative)",
@@ -398,6 +402,51 @@ fn time_varying_figure_1_adjoint_equals_direct_runs() {
     assert!(
         worst <= 1e-6,
         "time-varying Figure 1: max |direct − adjoint| / peak W = {worst:e} (tol 1e-6)"
+    );
+}
+
+/// Figure 2 run as it stands: its W channel at t̄ = t2 − t1 equals direct
+/// impulse runs of Figure 1's vehicle at t1 read at t2 (the hand-made patch
+/// is right numerically, not only structurally).
+#[test]
+fn figure_2_run_equals_direct_runs_of_figure_1() {
+    let fig1 = fig1_vehicle();
+    let fig2 = net_of("er1193-fig2.yaml", &read("patchboards/er1193-fig2.yaml"));
+    let adj = adjoint(&fig1, &req("Vw_n", "BM", 10.0)).unwrap();
+    assert!(
+        (adj.w_per_mu - 200000.0).abs() < 1e-6,
+        "tool's W per MU {} vs Figure 2's max 2e5 (tol 1e-6)",
+        adj.w_per_mu
+    );
+    let prog = Program::compile(&fig2).unwrap();
+    let w = fig2.find("Vw_n*").unwrap().0;
+    let r = run(
+        &fig2,
+        &prog,
+        &RunOptions {
+            integrator: Some(TIGHT),
+            record: Record::Slots(vec![w]),
+            ..RunOptions::default()
+        },
+    )
+    .unwrap();
+    let wv: Vec<f64> = r.traces[0].iter().map(|v| v * 200000.0).collect();
+    let peak = wv.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let mut worst = 0.0f64;
+    for k in 0..20 {
+        let t1 = 0.25 + 0.48 * k as f64;
+        let d = direct_w(&fig1, "Vw_n", "BM", t1, 10.0);
+        let i = r
+            .time
+            .iter()
+            .position(|&x| (x - (10.0 - t1)).abs() < 1e-9)
+            .expect("t̄ on the sample grid");
+        worst = worst.max((d - wv[i]).abs() / peak);
+    }
+    println!("Figure 2 (by hand): peak W {peak:.6e} N·m per (m/s)·s, max |direct − Figure 2| / peak = {worst:.3e} over 20 impulse times");
+    assert!(
+        worst <= 1e-6,
+        "Figure 2 against direct runs of Figure 1: {worst:e} of peak W (tol 1e-6)"
     );
 }
 
