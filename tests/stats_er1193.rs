@@ -537,6 +537,25 @@ fn make_figures() {
             yl,
             &curves,
         );
+        if out == "BM" {
+            // The first 2 s, where the curves differ.
+            let zoom: Vec<(String, Vec<(f64, f64)>)> = curves
+                .iter()
+                .map(|(l, p)| {
+                    (
+                        l.clone(),
+                        p.iter().copied().filter(|q| q.0 <= 2.0).collect(),
+                    )
+                })
+                .collect();
+            xy(
+                &format!("docs/figures/{fig}-0-2s.png"),
+                &format!("{title}, first 2 s"),
+                "tau (s)",
+                yl,
+                &zoom,
+            );
+        }
     }
     // Figures 8, 9 overlay: L = 304 against L = 1000 for BM and Ẏ.
     let l1k = load(FIG16_L1000);
