@@ -165,12 +165,15 @@ fn figure_2_by_hand_is_the_adjoint_of_figure_1() {
         (d + 1.340606683856253).abs() < 1e-12,
         "direct feedthrough {d} vs −1.340606683856253 (tol 1e-12)"
     );
-    // On the full Figure 1 the pass refuses the wind's input points (see the file comment).
+    // On the full Figure 1 the input point Vw_n cuts the weighting filter off
+    // (its inputs are not part of the system seen from the wind), so the pass
+    // gives Figure 2 directly, without the noise-source stand-in.
     let full = net_of("er1193-fig1.yaml", &read("patchboards/er1193-fig1.yaml"));
-    for input in ["Vw", "Vw_n"] {
-        let e = adjoint(&full, &req(input, "BM", 10.0)).unwrap_err();
-        assert!(e.to_string().contains("inside a feedback loop"), "{e}");
-    }
+    let adj_full = adjoint(&full, &req("Vw_n", "BM", 10.0)).unwrap();
+    assert!(
+        isomorphic(&graph(&reload(&adj_full.file), &[]), &g2),
+        "adjoint(full Figure 1, input Vw_n) is Figure 2"
+    );
 }
 
 /// The state jump B: the derivative of every state per unit input, all

@@ -179,19 +179,12 @@ pub fn adjoint(net: &Netlist, req: &Request) -> Result<Adjoint, AdjointError> {
             output: req.output.clone(),
         });
     }
-    if let Some(src) = kind(s).sources().iter().find(|x| fwd[x.index()]) {
-        return Err(AdjointError::Nonlinear {
-            element: req.input.clone(),
-            why: format!(
-                "the input point is inside a feedback loop (it reads {}, which depends on it); choose the signal where the input enters",
-                net.elements[src.index()].name
-            ),
-        });
-    }
+    // The input point's own inputs are cut: whatever generates it (a shaping
+    // filter, its feedback) is not part of the system seen from the input.
     let mut bwd = vec![false; n];
     let mut stack = vec![y];
     while let Some(v) = stack.pop() {
-        if std::mem::replace(&mut bwd[v], true) {
+        if std::mem::replace(&mut bwd[v], true) || v == s {
             continue;
         }
         stack.extend(kind(v).sources().iter().map(|x| x.index()));
@@ -225,8 +218,8 @@ pub fn adjoint(net: &Netlist, req: &Request) -> Result<Adjoint, AdjointError> {
             }
             _ => {}
         }
-        // Other inputs into the signal path.
-        for src in e.kind.sources() {
+        // Other inputs into the signal path (the input point's own are cut).
+        for src in e.kind.sources().into_iter().filter(|_| i != s) {
             let j = src.index();
             if !fwd[j] {
                 match kind(j) {
@@ -266,7 +259,10 @@ pub fn adjoint(net: &Netlist, req: &Request) -> Result<Adjoint, AdjointError> {
 
     // Compound edges out of every amplifier (and the input) of R.
     let mut chains: Vec<Chain> = Vec::new();
+    // A recursive walk over one compound edge; the arguments are its context.
+    #[allow(clippy::too_many_arguments)]
     fn walk(
+        cut: usize,
         net: &Netlist,
         in_r: &[bool],
         consumers: &[Vec<usize>],
@@ -276,7 +272,8 @@ pub fn adjoint(net: &Netlist, req: &Request) -> Result<Adjoint, AdjointError> {
         out: &mut Vec<Chain>,
     ) {
         for &c in &consumers[at] {
-            if !in_r[c] {
+            // Nothing flows into the input point: its inputs are cut.
+            if !in_r[c] || c == cut {
                 continue;
             }
             match &net.elements[c].kind {
@@ -301,7 +298,7 @@ pub fn adjoint(net: &Netlist, req: &Request) -> Result<Adjoint, AdjointError> {
                         elem: c,
                         setting: *setting,
                     });
-                    walk(net, in_r, consumers, from, c, passes, out);
+                    walk(cut, net, in_r, consumers, from, c, passes, out);
                     passes.pop();
                 }
                 ElementKind::Multiplier { a, b } => {
@@ -312,7 +309,7 @@ pub fn adjoint(net: &Netlist, req: &Request) -> Result<Adjoint, AdjointError> {
                         a.index()
                     };
                     passes.push(Pass::Mul { elem: c, coef });
-                    walk(net, in_r, consumers, from, c, passes, out);
+                    walk(cut, net, in_r, consumers, from, c, passes, out);
                     passes.pop();
                 }
                 _ => {}
@@ -323,7 +320,16 @@ pub fn adjoint(net: &Netlist, req: &Request) -> Result<Adjoint, AdjointError> {
         .filter(|&i| in_r[i] && (is_amp(i) || i == s))
         .collect();
     for &a in &amps {
-        walk(net, &in_r, &consumers, a, a, &mut Vec::new(), &mut chains);
+        walk(
+            s,
+            net,
+            &in_r,
+            &consumers,
+            a,
+            a,
+            &mut Vec::new(),
+            &mut chains,
+        );
     }
 
     // Emit the adjoint elements.
@@ -414,13 +420,16 @@ pub fn adjoint(net: &Netlist, req: &Request) -> Result<Adjoint, AdjointError> {
     for &a in &amps {
         let o = &net.elements[a];
         let ins = adj_inputs.remove(&a).unwrap_or_default();
-        if ins.is_empty() {
+        if ins.is_empty() && !(a == y && matches!(o.kind, ElementKind::Integrator { .. })) {
             // Only the output y can have no adjoint inputs (nothing in R reads it);
-            // its adjoint carries just the impulse, which the ICs realise.
+            // its adjoint carries just the impulse, which the ICs realise — but an
+            // integrator output is itself the state that holds the impulse (rule 5).
             continue;
         }
         let id = adj_id(&o.name);
-        let integrator = matches!(o.kind, ElementKind::Integrator { .. });
+        // The input's adjoint carries W itself (rule 6): a summing point, even
+        // when the input point is an integrator's output.
+        let integrator = a != s && matches!(o.kind, ElementKind::Integrator { .. });
         let kind = if integrator {
             "integrator"
         } else if ins.len() == 1 && ins[0].1 == 1.0 {

@@ -359,19 +359,44 @@ fn refuses_what_has_no_adjoint() {
     )
     .unwrap_err();
     assert!(e.to_string().contains("`W`"), "{e}");
-    // X reads itself through PA: it cannot be the input point.
+    // The input point's generator is cut off: X (an integrator in a loop with PA,
+    // driven by U) as the input of Z = −∫X leaves only Z's integration: W = +1.
     let looped = format!(
-        "{HEAD}elements:\n  - {{id: U, kind: noise, intensity: 0, seed: 1}}\n  - {{id: X, kind: integrator, inputs: [{{from: PA}}, {{from: U}}]}}\n  - {{id: PA, kind: pot, setting: 0.5, input: X}}\n  - {{id: Y, kind: inverter, inputs: [{{from: X}}]}}\nrecorder:\n  channels: [{{signal: Y}}]\n"
+        "{HEAD}elements:\n  - {{id: U, kind: noise, intensity: 0, seed: 1}}\n  - {{id: X, kind: integrator, inputs: [{{from: PA}}, {{from: U}}]}}\n  - {{id: PA, kind: pot, setting: 0.5, input: X}}\n  - {{id: Z, kind: integrator, inputs: [{{from: X}}]}}\n  - {{id: Y, kind: inverter, inputs: [{{from: Z}}]}}\nrecorder:\n  channels: [{{signal: Y}}]\n"
     );
-    let e = adjoint(
-        &net_of(&looped),
+    let net = net_of(&looped);
+    let adj = adjoint(
+        &net,
         &Request {
             input: "X".into(),
-            output: "Y".into(),
-            t2: 1.0,
+            output: "Z".into(),
+            t2: 2.0,
             mean_square: false,
         },
     )
-    .unwrap_err();
-    assert!(e.to_string().contains("inside a feedback loop"), "{e}");
+    .unwrap();
+    assert!(
+        !adj.file
+            .elements
+            .value
+            .iter()
+            .any(|e| e.value.id.value == "PA*"),
+        "the generator of X is cut off"
+    );
+    let x_star = adj
+        .file
+        .elements
+        .value
+        .iter()
+        .find(|e| e.value.id.value == "X*")
+        .unwrap();
+    assert_ne!(
+        x_star.value.kind.value, "integrator",
+        "rule 6: W is a summing point even at an integrator's output"
+    );
+    let (_, w) = adjoint_w(&net, "X", "Z", 2.0);
+    for v in w {
+        // Z = −∫X: a unit impulse of X steps Z by −1, so W(t2, t1) = −1.
+        assert!((v + 1.0).abs() < 1e-12, "W = {v}");
+    }
 }

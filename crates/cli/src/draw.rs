@@ -30,6 +30,18 @@ fn esc(s: &str) -> String {
     s.replace('\\', "\\\\").replace('"', "\\\"")
 }
 
+/// A pot setting as an operator reads the dial: four decimals, trailing
+/// zeros dropped (the patch keeps every digit).
+fn dial(x: f64) -> String {
+    let s = format!("{x:.4}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s.is_empty() || s == "-" {
+        "0".into()
+    } else {
+        s.to_string()
+    }
+}
+
 /// The DOT text of a netlist.
 pub fn dot(net: &Netlist) -> String {
     let mut d = String::new();
@@ -60,7 +72,7 @@ pub fn dot(net: &Netlist) -> String {
             ),
             ElementKind::Integrator { ic, .. } => {
                 let ic = match ic {
-                    Ic::Value(v) if *v != 0.0 => format!("\\nIC {v}"),
+                    Ic::Value(v) if *v != 0.0 => format!("\\nIC {}", dial(*v)),
                     Ic::From(s) => format!("\\nIC −{}", esc(net.name(*s))),
                     _ => String::new(),
                 };
@@ -80,7 +92,7 @@ pub fn dot(net: &Netlist) -> String {
                     .unwrap_or_else(|| esc(&e.name));
                 (
                     "circle",
-                    format!("{n}\\n{setting}"),
+                    format!("{n}\\n{}", dial(*setting)),
                     "width=0.55, fixedsize=true, fontsize=9",
                 )
             }
