@@ -530,3 +530,46 @@ fn stats_and_sweep_end_to_end() {
         text(&o)
     );
 }
+
+#[test]
+fn forward_pass_on_a_patch_uses_the_patch_max_values() {
+    // Figure 16 rescaled Ä₁m from the printed 400 to 500 m/s⁴ (its `Add` output):
+    // a forward pass written into it must keep pot 24 at 0.338 × 400/500.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("fig16-g2.yaml");
+    let o = anacomp(&[
+        "scale",
+        "forward",
+        "--set",
+        "g2=0.023",
+        "--patch",
+        "patchboards/er1193-fig16.yaml",
+        "-o",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let o = anacomp(&["pots", out.to_str().unwrap(), "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    // setting × input gain: the coefficient the pot and its input give together.
+    let pot = |n: u64| {
+        let p = v
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|p| p["number"] == n)
+            .unwrap();
+        p["setting"].as_f64().unwrap() * p["gains"][0].as_f64().unwrap()
+    };
+    assert!(
+        (pot(24) - 4.0 * 0.338 * 0.8).abs() < 4e-3,
+        "pot 24 × gain = {}",
+        pot(24)
+    );
+    // g2 = 0.023 through pot 23 (printed 0.514 ×10 at g2 = 0.03894).
+    assert!(
+        (pot(23) - 5.14 * 0.023 / 0.03894).abs() < 2e-2,
+        "pot 23 × gain = {}",
+        pot(23)
+    );
+}

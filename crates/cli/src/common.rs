@@ -88,3 +88,27 @@ pub fn op_seconds(net: &Netlist) -> f64 {
         .sum::<f64>()
         / net.run.time_scale
 }
+
+/// The max-value sheet as this patch uses it: where an output declares a
+/// sheet variable with its own `max:` (an operator's rescaling, such as
+/// Figure 16's Ä₁m = 500 for the printed 400), the patch's value wins, so a
+/// forward pass sets the pots for the machine as patched.
+pub fn max_values_of_patch(
+    net: &Netlist,
+    sheet: &anacomp_scaling::MaxValues,
+) -> anacomp_scaling::MaxValues {
+    let mut max = sheet.clone();
+    for e in &net.elements {
+        if let Some(s) = &e.scale {
+            if let Some(v) = &s.variable {
+                if max
+                    .get(v)
+                    .is_some_and(|old| (old - s.max).abs() > 1e-12 * old.abs())
+                {
+                    let _ = max.set(v, s.max);
+                }
+            }
+        }
+    }
+    max
+}

@@ -153,6 +153,15 @@ pub fn main(a: ScaleArgs) -> anyhow::Result<ExitCode> {
                 }
                 coeffs.insert(k.trim(), v);
             }
+            // With a patch, the patch's own max values (its operator's rescaling) count.
+            let patched = match &patch {
+                Some(p) => Some(common::load(p, false)?),
+                None => None,
+            };
+            let max = match &patched {
+                Some(l) => common::max_values_of_patch(&l.net, &max),
+                None => max,
+            };
             let res = forward(&sheet, &coeffs, &max, &GainRule::er1193()).map_err(input)?;
             if json {
                 #[derive(Serialize)]
@@ -209,8 +218,7 @@ pub fn main(a: ScaleArgs) -> anyhow::Result<ExitCode> {
                     );
                 }
             }
-            if let (Some(p), Some(o)) = (patch, output) {
-                let l = common::load(&p, false)?;
+            if let (Some(p), Some(o), Some(l)) = (patch, output, patched) {
                 let loaded = anacomp_patch::load_file(&p).map_err(input)?;
                 let (file, changed) = apply_settings(&loaded.file, &l.net, &res).map_err(input)?;
                 write_patch(&file, &o)?;

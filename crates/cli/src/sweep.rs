@@ -154,7 +154,10 @@ pub fn main(a: SweepArgs) -> anyhow::Result<ExitCode> {
         .collect::<Result<_, _>>()?;
     let sheets = if needs_sheets {
         let sheet = PotSheet::load(&a.sheets.pots).map_err(|e| bad(e.to_string()))?;
-        let max = MaxValues::load(&a.sheets.max).map_err(|e| bad(e.to_string()))?;
+        let max = common::max_values_of_patch(
+            net,
+            &MaxValues::load(&a.sheets.max).map_err(|e| bad(e.to_string()))?,
+        );
         let coeffs = CoefficientSheet::load(&a.coefficients)
             .map_err(|e| bad(e.to_string()))?
             .coefficients();
