@@ -761,15 +761,17 @@ elements:
     equation: "Appendix A (9)"
     note: "gain blank, read ×1"
 recorder:
+  # Chart scales set like a recorder's attenuators for the 10 x impulse run
+  # (each lane spans five divisions either side of zero).
   channels:
-    - { signal: BM, label: "BM" }
-    - { signal: alpha, label: "alpha" }
-    - { signal: Yd, label: "Yd" }
-    - { signal: beta, label: "beta" }
-    - { signal: phi, label: "phi" }
-    - { signal: Vw, label: "V_w" }
-    - { signal: msYd, label: "sigma^2 Yd (x10)" }
-    - { signal: msBM, label: "sigma^2 BM (x10)" }
+    - { signal: BM, label: "BM", per_division: 1.0e6 }
+    - { signal: alpha, label: "alpha", per_division: 0.01 }
+    - { signal: Yd, label: "Yd", per_division: 0.1 }
+    - { signal: beta, label: "beta", per_division: 0.001 }
+    - { signal: phi, label: "phi", per_division: 0.0005 }
+    - { signal: Vw, label: "V_w", per_division: 4.0 }
+    - { signal: msYd, label: "sigma^2 Yd (x10)", per_division: 0.05 }
+    - { signal: msBM, label: "sigma^2 BM (x10)", per_division: 4.0e11 }
 run:
   method: dopri5
   rtol: 1.0e-9

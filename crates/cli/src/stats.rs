@@ -29,7 +29,7 @@ impl From<MethodArg> for Method {
 /// Mean square, σ and 3σ of outputs for white noise at an input.
 #[derive(Args)]
 #[command(
-    after_help = "Examples:\n  anacomp stats patchboards/er1193-fig16.yaml --input I --output BM --output YD --t2 10\n  anacomp stats patchboards/er1193-fig16.yaml --input I --output BM --method lyapunov\n  anacomp stats patchboards/er1193-fig16.yaml --input I --output BM --method monte-carlo --runs 2000\n\nThe input is a noise generator; its intensity q (two-sided, MU²·s) is the patch's unless\n--intensity is given. Results are in the outputs' physical units (their `max:`)."
+    after_help = "Examples:\n  anacomp stats patchboards/er1193-fig16.yaml --input I --output BM --output Yd --t2 10 --intensity 3.141592653589793\n  anacomp stats patchboards/er1193-fig16.yaml --input I --output BM --intensity 3.141592653589793 --method lyapunov\n  anacomp stats patchboards/er1193-fig16.yaml --input I --output BM --intensity 3.141592653589793 --method monte-carlo --runs 2000\n\nThe input is a noise generator; its intensity q (two-sided, MU²·s) is the patch's unless\n--intensity is given (Figure 16's is 0: its recorded runs use the impulse; the report's\nconvention, one-sided unit density, is q = π — docs/spectra.md). Results are in the outputs' physical units (their `max:`)."
 )]
 pub struct StatsArgs {
     /// The patch file (YAML).

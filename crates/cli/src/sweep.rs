@@ -21,7 +21,7 @@ use crate::stats::MethodArg;
 /// Re-run `stats` over a grid of parameters.
 #[derive(Args)]
 #[command(
-    after_help = "Examples:\n  anacomp sweep patchboards/er1193-fig16.yaml --input I --output BM --output YD --vary g2=0.016:0.043:6 --png g2.png --csv g2.csv\n  anacomp sweep patchboards/er1193-fig16.yaml --input I --output BM --vary g2=0.016,0.023,0.031,0.039,0.043 --vary a0=0.3,0.48,0.7 --png g2-a0.png\n  anacomp sweep patch.yaml --input U --output X --vary P1=0.2:0.8:7 --csv p1.csv\n\nA NAME that is a coefficient of the coefficient sheet (g2, a0, a1, …) is set through the\nforward scaling pass, which resets every pot that uses it (matched by pot number). A NAME\nthat is a pot id (e.g. P23) sets that pot's dial directly. The first --vary is the X axis;\na second one gives one curve per value (one sheet per output)."
+    after_help = "Examples:\n  anacomp sweep patchboards/er1193-fig16.yaml --input I --intensity 3.141592653589793 --output BM --output Yd --vary g2=0.016:0.043:6 --png g2.png --csv g2.csv\n  anacomp sweep patchboards/er1193-fig16.yaml --input I --intensity 3.141592653589793 --output BM --vary g2=0.016,0.023,0.031,0.039,0.043 --vary a0=0.3,0.48,0.7 --png g2-a0.png\n  anacomp sweep patch.yaml --input U --output X --vary P1=0.2:0.8:7 --csv p1.csv\n\nA NAME that is a coefficient of the coefficient sheet (g2, a0, a1, …) is set through the\nforward scaling pass, which resets every pot that uses it (matched by pot number). A NAME\nthat is a pot id (e.g. P23) sets that pot's dial directly. The first --vary is the X axis;\na second one gives one curve per value (one sheet per output)."
 )]
 pub struct SweepArgs {
     /// The patch file (YAML).
@@ -350,7 +350,7 @@ fn write_plots(
         }
         if curves.len() == 1 {
             let (label, pts) = &curves[0];
-            let t = format!("{title}: {label} against {x_label}");
+            let t = format!("{label} against {x_label} — {}", short(title));
             let plot = anacomp_recorder::XyPlot {
                 title: &t,
                 x_label: &x_label,
@@ -372,7 +372,7 @@ fn write_plots(
                     )
                 })
                 .collect();
-            let t = format!("{title}: 3σ against {x_label}");
+            let t = format!("3σ against {x_label} — {}", short(title));
             let plot = anacomp_recorder::XyPlot {
                 title: &t,
                 x_label: &x_label,
@@ -410,7 +410,7 @@ fn write_plots(
             .collect();
         let stem = png.file_stem().and_then(|s| s.to_str()).unwrap_or("sweep");
         let path = png.with_file_name(format!("{stem}-{o}.png"));
-        let t = format!("{title}: 3σ {o} against {x_label}");
+        let t = format!("3σ {o} against {x_label} — {}", short(title));
         let y = format!("3σ {o} ({units})");
         let plot = anacomp_recorder::XyPlot {
             title: &t,
@@ -427,4 +427,9 @@ fn write_plots(
         anacomp_recorder::write_xy_plot(&path, &plot)?;
     }
     Ok(())
+}
+
+/// The head of a patch title (up to its first colon), which fits a chart.
+fn short(title: &str) -> &str {
+    title.split(':').next().unwrap_or(title).trim()
 }
