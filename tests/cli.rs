@@ -225,6 +225,25 @@ fn check_reports_ok_on_shipped_patches() {
         let o = anacomp(&["check", p.to_str().unwrap()]);
         assert!(o.status.success(), "{}: {}", p.display(), text(&o));
         assert!(text(&o).contains(": ok"), "{}", text(&o));
+        // Every shipped patch runs its own mode sequence without an overload.
+        let out = tempfile::tempdir().unwrap();
+        let o = anacomp(&[
+            "run",
+            p.to_str().unwrap(),
+            "--json",
+            "--no-png",
+            "--out",
+            out.path().to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}: {}", p.display(), text(&o));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_eq!(
+            v["overloads"].as_array().unwrap().len(),
+            0,
+            "{}: {}",
+            p.display(),
+            v["overloads"]
+        );
     }
 }
 

@@ -288,9 +288,20 @@ fn l1000_patch_is_fig16_with_the_l1000_filter() {
     let b = load(FIG16_L1000);
     let f = load("patchboards/press-filter-L1000.yaml");
     let filter = ["P52", "P53", "P54", "P55", "P56", "P57"];
+    // The L1000 impulse run overloaded Ẏ at Figure 16's max values, so its Ẏ
+    // chain was rescaled (`anacomp scale suggest --apply --only-overloads`):
+    // those pots carry a note saying so and differ by the rescaling factor.
+    let rescaled = |name: &str| {
+        b.find(name)
+            .and_then(|i| b.element(i).provenance.note.clone())
+            .is_some_and(|n| n.contains("amplitude rescaling"))
+    };
     for e in &a.elements {
         if let ElementKind::Pot { setting, .. } = e.kind {
             let name = &e.name;
+            if rescaled(name) {
+                continue;
+            }
             let other = if filter.contains(&name.as_str()) {
                 pot(&f, name)
             } else {

@@ -83,6 +83,15 @@ pub enum ScaleCommand {
         /// Target peak as a fraction of reference.
         #[arg(long, default_value_t = 0.8)]
         target: f64,
+        /// Rescale the amplifiers that overload or stay below 20 % of reference to
+        /// their suggested max values, and write the patch to --output.
+        #[arg(long, requires = "output")]
+        apply: bool,
+        /// With --apply, rescale only the amplifiers that overload.
+        #[arg(long, requires = "apply")]
+        only_overloads: bool,
+        #[arg(short = 'o', long = "output")]
+        output: Option<PathBuf>,
         #[arg(long)]
         json: bool,
     },
@@ -281,6 +290,9 @@ pub fn main(a: ScaleArgs) -> anyhow::Result<ExitCode> {
             patch,
             until,
             target,
+            apply,
+            only_overloads,
+            output,
             json,
         } => {
             if !(target > 0.0 && target <= 1.0) {
@@ -340,7 +352,33 @@ pub fn main(a: ScaleArgs) -> anyhow::Result<ExitCode> {
                 }
                 println!();
                 println!("Suggested max values put each amplifier's peak between {:.0} % and {:.0} % of reference.", 50.0 * target, 100.0 * target);
-                println!("After changing max values, recompute the pots that use them: anacomp scale forward.");
+                if !apply {
+                    println!("--apply -o NEW.yaml rescales the amplifiers out of range (pots and gains re-set).");
+                }
+            }
+            if apply {
+                // As an operator would after a first run: only the amplifiers out of
+                // their useful range are rescaled; the rest keep their max values.
+                let factors: Vec<(String, f64)> = rows
+                    .iter()
+                    .filter(|r| r.peak > 1.0 || (!only_overloads && r.peak > 0.0 && r.peak < 0.2))
+                    .filter_map(|r| Some((r.element.clone(), r.max? / r.suggested_max?)))
+                    .collect();
+                let loaded = anacomp_patch::load_file(&patch).map_err(input)?;
+                let file = anacomp_scaling::rescale_amplitudes(&loaded.file, &l.net, &factors)
+                    .map_err(input)?;
+                let out = output.expect("clap requires --output with --apply");
+                write_patch(&file, &out)?;
+                eprintln!(
+                    "wrote {} ({} amplifiers rescaled: {}; their pots and gains re-set)",
+                    out.display(),
+                    factors.len(),
+                    factors
+                        .iter()
+                        .map(|f| f.0.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                );
             }
         }
     }

@@ -134,7 +134,9 @@ impl Watch {
                 self.peak_value[i] = x;
                 self.peak_time[i] = t;
             }
-            if a > self.threshold && self.latched[i].is_none() {
+            // A relative 1e-9 above the limit: a ramp that ends exactly at
+            // reference is not an overload because of its last rounding bit.
+            if a > self.threshold * (1.0 + 1e-9) && self.latched[i].is_none() {
                 let p = self.prev[i].abs();
                 // Linear interpolation of |x| over the step places the crossing within it.
                 let tc = if first || p >= a || p > self.threshold {
