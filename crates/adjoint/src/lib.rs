@@ -80,6 +80,8 @@ pub enum AdjointError {
     Unreachable { input: String, output: String },
     #[error("the adjoint is not defined at `{element}`: {why}")]
     Nonlinear { element: String, why: String },
+    #[error("`{name}` is both the input point and the output: choose the signal where the input enters and the amplifier you want to observe")]
+    SameElement { name: String },
     #[error("t2 = {t2} must be a positive time")]
     BadTime { t2: f64 },
     #[error("the impulse cannot be propagated through the adjoint's algebraic loops at `{element}` (singular loop)")]
@@ -128,6 +130,11 @@ pub fn adjoint(net: &Netlist, req: &Request) -> Result<Adjoint, AdjointError> {
     let s = find("input", &req.input)?;
     let y = find("output", &req.output)?;
     let kind = |i: usize| &net.elements[i].kind;
+    if s == y {
+        return Err(AdjointError::SameElement {
+            name: req.input.clone(),
+        });
+    }
     // Any output can be the input point: the network that generates it (a
     // shaping filter, say) is cut off there, as in the report's Figure 2,
     // whose input is V_w itself. A pot is a gain, not a signal, so it cannot.

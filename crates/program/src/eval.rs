@@ -241,6 +241,109 @@ impl Program {
         Ok(())
     }
 
+    /// Computes the amplifier outputs only (what the overload watch reads),
+    /// from the folded form when the patch has one; otherwise everything.
+    /// Other slots may then be stale: call [`Program::eval`] before reading them.
+    pub fn observe(&self, ws: &mut Workspace, y: &[f64]) -> Result<(), EvalError> {
+        let Some((ends, entries)) = &self.fast_amps else {
+            return self.eval(ws, y);
+        };
+        self.gather_inputs(ws, y);
+        let v = &mut ws.values;
+        for (k, &(s, _)) in self.states.iter().enumerate() {
+            v[s as usize] = y[k];
+        }
+        let x = &ws.inputs[..];
+        let mut start = 0usize;
+        for &(slot, end) in ends {
+            v[slot as usize] = dot(&entries[start..end as usize], x);
+            start = end as usize;
+        }
+        Ok(())
+    }
+
+    /// Fills `xu` = [y; 1; noise…] for [`LtiRk4`].
+    pub fn lti_inputs(&self, ws: &Workspace, y: &[f64], xu: &mut [f64]) {
+        let n = y.len();
+        xu[..n].copy_from_slice(y);
+        xu[n] = 1.0;
+        for (j, &(s, _, _)) in self.noises.iter().enumerate() {
+            xu[n + 1 + j] = ws.values[s as usize];
+        }
+    }
+
+    /// RK4 at step `h` as one matrix, when the patch is linear and time-invariant
+    /// and small enough (at most 64 states) for a dense matrix to pay.
+    pub fn lti_rk4(&self, h: f64) -> Option<LtiRk4> {
+        self.fast_derivs.as_ref()?;
+        let lf = self.linear_form()?;
+        let n = lf.n_states;
+        if n == 0 || n > 64 {
+            return None;
+        }
+        let wu = 1 + lf.n_noise;
+        let mut a = nalgebra::DMatrix::<f64>::zeros(n, n);
+        let mut b = nalgebra::DMatrix::<f64>::zeros(n, wu);
+        for (r, row) in lf.derivs.iter().enumerate() {
+            for &(c, v) in row {
+                let c = c as usize;
+                if c < n {
+                    a[(r, c)] += v;
+                } else {
+                    b[(r, c - n)] += v;
+                }
+            }
+        }
+        // RK4 on y' = A y + B u with u held is exactly
+        //   y⁺ = (I + hA + (hA)²/2 + (hA)³/6 + (hA)⁴/24) y + h (I + hA/2 + (hA)²/6 + (hA)³/24) B u.
+        let id = nalgebra::DMatrix::<f64>::identity(n, n);
+        let ha = &a * h;
+        let ha2 = &ha * &ha;
+        let ha3 = &ha2 * &ha;
+        let ha4 = &ha3 * &ha;
+        let m = &id + &ha + &ha2 / 2.0 + &ha3 / 6.0 + &ha4 / 24.0;
+        let k = (&id + &ha / 2.0 + &ha2 / 6.0 + &ha3 / 24.0) * b * h;
+        // The amplifier outputs (the overload watch's inputs, states included)
+        // as C y + D u, column-major like M and K.
+        let na = self.amplifiers.len();
+        let mut c = vec![0.0; na * n];
+        let mut d = vec![0.0; na * wu];
+        for (i, &slot) in self.amplifiers.iter().enumerate() {
+            for &(col, v) in &lf.rows[slot as usize] {
+                let col = col as usize;
+                if col < n {
+                    c[col * na + i] += v;
+                } else {
+                    d[(col - n) * na + i] += v;
+                }
+            }
+        }
+        Some(LtiRk4 {
+            n,
+            wu,
+            h,
+            na,
+            // Column-major, so a step is a sum of scaled columns: the inner loop
+            // runs over rows with no dependency between them and vectorises.
+            step: {
+                // Column-major [M | K]: n rows, n + wu columns.
+                let mut cm = Vec::with_capacity(n * (n + wu));
+                for c in 0..n {
+                    cm.extend((0..n).map(|r| m[(r, c)]));
+                }
+                for c in 0..wu {
+                    cm.extend((0..n).map(|r| k[(r, c)]));
+                }
+                Packed::from_col_major(&cm, n, n + wu)
+            },
+            obs: {
+                let mut cm = c;
+                cm.extend_from_slice(&d);
+                Packed::from_col_major(&cm, na, n + wu)
+            },
+        })
+    }
+
     /// Gathers the inputs [y, 1, noise] of the folded form, so its rows are
     /// plain dot products.
     #[inline]
@@ -496,5 +599,84 @@ mod tests {
         let mut st = vec![0.0; prog.n_states()];
         prog.initial_state(&mut ws, &mut st).unwrap();
         assert_eq!(st, vec![-0.25, 0.25]);
+    }
+}
+
+/// One RK4 step of a linear time-invariant patch as a matrix (see
+/// [`Program::lti_rk4`]): the same arithmetic as four stage evaluations,
+/// summed in advance.
+#[derive(Debug, Clone)]
+pub struct LtiRk4 {
+    pub n: usize,
+    /// Width of the input vector [1, noise…].
+    pub wu: usize,
+    pub h: f64,
+    /// Number of amplifier outputs (in `Program::amplifier_slots` order).
+    pub na: usize,
+    /// [M | K] over [y; u].
+    step: Packed,
+    /// [C | D] over [y; u].
+    obs: Packed,
+}
+
+impl LtiRk4 {
+    /// out = M y + K u, with `xu` = [y; u] (length n + wu).
+    #[inline]
+    pub fn step(&self, xu: &[f64], out: &mut [f64]) {
+        self.step.gemv(xu, out);
+    }
+
+    /// The amplifier outputs at `xu` = [y; u]: C y + D u, one entry per
+    /// amplifier in `Program::amplifier_slots` order.
+    #[inline]
+    pub fn observe(&self, xu: &[f64], obs: &mut [f64]) {
+        self.obs.gemv(xu, obs);
+    }
+}
+
+/// A matrix packed for [`gemv_packed`]: blocks of four rows, each block
+/// stored column after column, so the kernel streams through it with the
+/// four partial sums in registers and no bounds checks in the inner loop.
+#[derive(Debug, Clone)]
+struct Packed {
+    rows: usize,
+    cols: usize,
+    data: Vec<f64>,
+}
+
+impl Packed {
+    /// From a column-major rows × cols matrix.
+    fn from_col_major(m: &[f64], rows: usize, cols: usize) -> Packed {
+        let blocks = rows.div_ceil(4);
+        let mut data = vec![0.0; blocks * 4 * cols];
+        for blk in 0..blocks {
+            for c in 0..cols {
+                for j in 0..4 {
+                    let r = blk * 4 + j;
+                    if r < rows {
+                        data[(blk * cols + c) * 4 + j] = m[c * rows + r];
+                    }
+                }
+            }
+        }
+        Packed { rows, cols, data }
+    }
+
+    /// out = P x.
+    #[inline]
+    fn gemv(&self, x: &[f64], out: &mut [f64]) {
+        let x = &x[..self.cols];
+        for (blk, chunk) in self.data.chunks_exact(4 * self.cols).enumerate() {
+            let mut acc = [0.0f64; 4];
+            for (col, &xc) in chunk.chunks_exact(4).zip(x) {
+                acc[0] += col[0] * xc;
+                acc[1] += col[1] * xc;
+                acc[2] += col[2] * xc;
+                acc[3] += col[3] * xc;
+            }
+            let r = blk * 4;
+            let n = (self.rows - r).min(4);
+            out[r..r + n].copy_from_slice(&acc[..n]);
+        }
     }
 }

@@ -15,6 +15,6 @@ mod linear;
 mod noise;
 
 pub use compile::{CompileError, Program, StateIc, StateKind};
-pub use eval::{EvalError, Workspace};
+pub use eval::{EvalError, LtiRk4, Workspace};
 pub use linear::LinearForm;
 pub use noise::gaussian;

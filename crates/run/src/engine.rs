@@ -125,9 +125,29 @@ impl Watch {
     /// crossing time). Returns true when a new overload was latched.
     #[inline]
     fn observe(&mut self, v: &[f64], t_prev: f64, t: f64, first: bool) -> bool {
+        let slots = std::mem::take(&mut self.slots);
+        let new = self.observe_with(|i| v[slots[i] as usize], t_prev, t, first);
+        self.slots = slots;
+        new
+    }
+
+    /// The same from one value per amplifier, in `slots` order.
+    #[inline]
+    fn observe_dense(&mut self, obs: &[f64], t_prev: f64, t: f64) -> bool {
+        self.observe_with(|i| obs[i], t_prev, t, false)
+    }
+
+    #[inline(always)]
+    fn observe_with(
+        &mut self,
+        get: impl Fn(usize) -> f64,
+        t_prev: f64,
+        t: f64,
+        first: bool,
+    ) -> bool {
         let mut new = false;
-        for i in 0..self.slots.len() {
-            let x = v[self.slots[i] as usize];
+        for i in 0..self.peak.len() {
+            let x = get(i);
             let a = x.abs();
             if a > self.peak[i] {
                 self.peak[i] = a;
@@ -280,6 +300,14 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
     watch.observe(&ws.values, 0.0, 0.0, true);
     let mut t = 0.0f64;
     let mut rk4 = Rk4::new(n);
+    let lti = match integrator {
+        Integrator::Rk4 { dt } => prog.lti_rk4(dt),
+        Integrator::Dopri5 { .. } => None,
+    };
+    let mut u_lti = vec![0.0; lti.as_ref().map(|l| l.n + l.wu).unwrap_or(0)];
+    let mut obs = vec![0.0; lti.as_ref().map(|l| l.na).unwrap_or(0)];
+    let mut lti_step = false;
+    let mut f0_valid;
     let mut dopri = match integrator {
         Integrator::Dopri5 { rtol, atol } => Some(Dopri5::new(
             n,
@@ -320,6 +348,7 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
                 set_noise(&mut ws_s, t);
                 prog.rhs(&mut ws, Mode::Op, &y, &mut f0)
                     .map_err(|e| eval_err(t, e))?;
+                f0_valid = true;
                 while t < t_end - 1e-12 * t_end.abs().max(1.0) {
                     // Steps end at the segment end and at noise clock ticks, so each
                     // step sees one held noise value.
@@ -338,6 +367,7 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
                             set_noise(&mut ws_s, t);
                             prog.rhs(&mut ws, Mode::Op, &y, &mut f0)
                                 .map_err(|e| eval_err(t, e))?;
+                            f0_valid = true;
                             if let Some(d) = dopri.as_mut() {
                                 d.reset();
                             }
@@ -352,13 +382,29 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
                             } else {
                                 dt
                             };
-                            let mut m = Machine {
-                                prog,
-                                ws: &mut ws,
-                                mode: Mode::Op,
-                            };
-                            rk4.step_with_k1(&mut m, t, &mut y, h, &f0)
-                                .map_err(|e| eval_err(t, e))?;
+                            match &lti {
+                                Some(l) if (h - l.h).abs() <= 1e-12 * l.h => {
+                                    // A linear time-invariant patch: the four stages summed
+                                    // in advance into one matrix.
+                                    prog.lti_inputs(&ws, &y0, &mut u_lti);
+                                    l.step(&u_lti, &mut y);
+                                    lti_step = true;
+                                }
+                                _ => {
+                                    if !f0_valid {
+                                        prog.derivs_at(&mut ws, Mode::Op, &y, &mut f0)
+                                            .map_err(|e| eval_err(t, e))?;
+                                    }
+                                    let mut m = Machine {
+                                        prog,
+                                        ws: &mut ws,
+                                        mode: Mode::Op,
+                                    };
+                                    rk4.step_with_k1(&mut m, t, &mut y, h, &f0)
+                                        .map_err(|e| eval_err(t, e))?;
+                                    lti_step = false;
+                                }
+                            }
                             t = if (limit - (t + h)).abs() < 1e-12 * limit.abs().max(1.0) {
                                 limit
                             } else {
@@ -397,10 +443,34 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
                     stats.steps += 1;
                     // Values and derivative at the new state: the overload check,
                     // the end slope for sampling, and the next step's first stage.
-                    prog.rhs(&mut ws, Mode::Op, &y, &mut f1)
-                        .map_err(|e| eval_err(t, e))?;
-                    if !y.iter().sum::<f64>().is_finite() || !f1.iter().sum::<f64>().is_finite() {
-                        return Err(non_finite(prog, &mut ws, &y, t / ts));
+                    // After a matrix step only the amplifiers are needed, and the
+                    // slopes only when a sample falls inside the step.
+                    let mut f_ready = true;
+                    if lti_step {
+                        if let Some(l) = &lti {
+                            u_lti[..n].copy_from_slice(&y);
+                            l.observe(&u_lti, &mut obs);
+                        }
+                        if !y.iter().sum::<f64>().is_finite() {
+                            return Err(non_finite(prog, &mut ws, &y, t / ts));
+                        }
+                        let sample_inside = next_sample < n_samples
+                            && next_sample as f64 * sample <= t + 1e-9 * sample;
+                        if sample_inside || opts.halt_on_overload {
+                            prog.derivs_at(&mut ws, Mode::Op, &y0, &mut f0)
+                                .map_err(|e| eval_err(t0, e))?;
+                            prog.derivs_at(&mut ws, Mode::Op, &y, &mut f1)
+                                .map_err(|e| eval_err(t, e))?;
+                        } else {
+                            f_ready = false;
+                        }
+                    } else {
+                        prog.rhs(&mut ws, Mode::Op, &y, &mut f1)
+                            .map_err(|e| eval_err(t, e))?;
+                        if !y.iter().sum::<f64>().is_finite() || !f1.iter().sum::<f64>().is_finite()
+                        {
+                            return Err(non_finite(prog, &mut ws, &y, t / ts));
+                        }
                     }
                     // Samples inside (t0, t].
                     loop {
@@ -427,7 +497,12 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
                         }
                         next_sample += 1;
                     }
-                    if watch.observe(&ws.values, t0, t, false) && opts.halt_on_overload {
+                    let latched = if lti_step {
+                        watch.observe_dense(&obs, t0, t)
+                    } else {
+                        watch.observe(&ws.values, t0, t, false)
+                    };
+                    if latched && opts.halt_on_overload {
                         let i = watch.first_new.expect("latched");
                         let tc = watch.latched[i].expect("latched");
                         halted = Some((tc, prog.name(watch.slots[i]).to_string()));
@@ -450,7 +525,10 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
                         prog.eval(&mut ws, &ys).map_err(|e| eval_err(tc, e))?;
                         break 'modes;
                     }
-                    f0.copy_from_slice(&f1);
+                    if f_ready {
+                        f0.copy_from_slice(&f1);
+                    }
+                    f0_valid = f_ready;
                 }
                 t = t_end;
             }
@@ -463,6 +541,10 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
         sample_constant!(t_total, true);
     }
     if time.last().is_none_or(|&l| l * ts < t_stop - 1e-9 * sample) {
+        if halted.is_none() {
+            // A matrix step leaves only the amplifiers current: evaluate everything.
+            prog.eval(&mut ws, &y).map_err(|e| eval_err(t_stop, e))?;
+        }
         time.push(t_stop / ts);
         for (k, &s) in slots.iter().enumerate() {
             traces[k].push(ws.values[s as usize]);
