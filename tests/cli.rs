@@ -465,7 +465,11 @@ fn adjoint_command_writes_a_patch_every_command_accepts() {
         adj.to_str().unwrap(),
     ]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(text(&o).contains("input point"), "{}", text(&o));
+    assert!(
+        text(&o).contains("both the input point and the output"),
+        "{}",
+        text(&o)
+    );
 }
 
 const TIME_VARYING: &str = "title: time-varying\nmachine: { preset: er1193 }\nelements:\n  - {id: U, kind: noise, intensity: 1, seed: 1}\n  - {id: T, kind: timebase, rate: 0.1}\n  - {id: F, kind: function, input: T, table: [[0, 0.4], [0.5, 0.9], [1, 0.6]]}\n  - {id: MF, kind: multiplier, inputs: [{from: F}, {from: X}]}\n  - {id: V, kind: integrator, inputs: [{from: MF, gain: 4}, {from: PD}, {from: U, gain: 4}], max: 2, units: m/s}\n  - {id: PD, kind: pot, setting: 0.6, input: V}\n  - {id: N, kind: inverter, inputs: [{from: V}]}\n  - {id: X, kind: integrator, inputs: [{from: N}], max: 5, units: m}\nrecorder:\n  channels: [{signal: X}, {signal: V}]\n";

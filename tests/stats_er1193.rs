@@ -688,3 +688,58 @@ fn make_figures() {
         &yd_curves,
     );
 }
+
+/// Figure 1 made time-varying (V(t), Q(t) along its synthetic trajectory),
+/// driven by white noise where the wind enters: the three methods agree on a
+/// time-varying system of the report's own. BM has a direct path from the
+/// wind (α = … + V_w/V), so its mean square in white noise is infinite; the
+/// drift rate V and the attitude φ are the outputs.
+#[test]
+fn figure_1_time_varying_three_ways() {
+    let net = load("patchboards/er1193-fig1-tv.yaml");
+    let req = |method, runs| StatsRequest {
+        input: "Vw_n".into(),
+        outputs: vec!["V".into(), "phi".into()],
+        t2: 10.0,
+        intensity: Some(1.0),
+        method,
+        runs,
+        seed: 7,
+        dt: Some(2e-3),
+    };
+    let adj = output_stats(&net, &req(Method::Adjoint, 0)).unwrap();
+    let lya = output_stats(&net, &req(Method::Lyapunov, 0)).unwrap();
+    let mc = output_stats(&net, &req(Method::MonteCarlo, 2000)).unwrap();
+    for k in 0..2 {
+        let d = rel(adj[k].mean_square, lya[k].mean_square);
+        eprintln!(
+            "fig1-tv {}: adjoint {:e}, Lyapunov {:e} ({d:e}), MC {:e} in {:?}",
+            adj[k].output,
+            adj[k].mean_square,
+            lya[k].mean_square,
+            mc[k].mean_square,
+            mc[k].interval_99
+        );
+        assert!(
+            d < 1e-4,
+            "{}: adjoint {:e} vs Lyapunov {:e} (rel {d:e}, tolerance 1e-4)",
+            adj[k].output,
+            adj[k].mean_square,
+            lya[k].mean_square
+        );
+        let (lo, hi) = mc[k].interval_99.unwrap();
+        assert!(
+            lo <= lya[k].mean_square && lya[k].mean_square <= hi,
+            "{}: Lyapunov {:e} outside the Monte Carlo 99 % interval [{lo:e}, {hi:e}] (N = 2000)",
+            adj[k].output,
+            lya[k].mean_square
+        );
+    }
+    // The same check with BM is refused with a clear reason, not a number.
+    let bm = StatsRequest {
+        outputs: vec!["BM".into()],
+        ..req(Method::Lyapunov, 0)
+    };
+    let e = output_stats(&net, &bm).unwrap_err().to_string();
+    assert!(e.contains("direct path") && e.contains("BM"), "{e}");
+}

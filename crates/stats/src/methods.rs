@@ -127,13 +127,18 @@ pub fn output_stats(net: &Netlist, req: &StatsRequest) -> Result<Vec<OutputStats
                         });
                     }
                     let wf = weighting_function(&sa, Some(Integrator::Rk4 { dt: step }), None)?;
+                    // The adjoint's W is per physical unit of the input; the intensity
+                    // q is per machine unit of it (as the noise element defines it),
+                    // so the mean square in output machine units takes u_max².
                     let (ymax, _) = physical(net, o);
+                    let (umax, _) = physical(net, &req.input);
                     Ok(*wf
                         .mean_square
                         .as_ref()
                         .expect("mean-square patch")
                         .last()
                         .expect("samples")
+                        * (umax * umax)
                         / (ymax * ymax))
                 };
                 let fine = ms_at(dt)?;
