@@ -34,6 +34,15 @@ impl From<MethodArg> for Method {
 pub struct StatsArgs {
     /// The patch file (YAML).
     pub patch: PathBuf,
+    #[command(flatten)]
+    pub query: NoiseQuery,
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// What `stats` and `sweep` ask of a patch: outputs, for white noise at an input.
+#[derive(Args, Clone)]
+pub struct NoiseQuery {
     /// The noise generator where the white noise enters.
     #[arg(long)]
     pub input: String,
@@ -57,8 +66,21 @@ pub struct StatsArgs {
     /// Integration step, machine seconds (default: the patch's dt).
     #[arg(long)]
     pub dt: Option<f64>,
-    #[arg(long)]
-    pub json: bool,
+}
+
+impl NoiseQuery {
+    pub fn request(&self, net: &anacomp_netlist::Netlist) -> StatsRequest {
+        StatsRequest {
+            input: self.input.clone(),
+            outputs: self.outputs.clone(),
+            t2: self.t2.unwrap_or_else(|| common::op_seconds(net)),
+            intensity: self.intensity,
+            method: Method::from(self.method),
+            runs: self.runs,
+            seed: self.seed,
+            dt: self.dt,
+        }
+    }
 }
 
 pub fn main(a: StatsArgs) -> anyhow::Result<ExitCode> {
@@ -67,18 +89,8 @@ pub fn main(a: StatsArgs) -> anyhow::Result<ExitCode> {
         common::print_warnings(&l);
     }
     let net = &l.net;
-    let t2 = a.t2.unwrap_or_else(|| common::op_seconds(net));
-    let method = Method::from(a.method);
-    let req = StatsRequest {
-        input: a.input,
-        outputs: a.outputs,
-        t2,
-        intensity: a.intensity,
-        method,
-        runs: a.runs,
-        seed: a.seed,
-        dt: a.dt,
-    };
+    let req = a.query.request(net);
+    let t2 = req.t2;
     let res = output_stats(net, &req).map_err(|e| match e {
         anacomp_stats::StatsError::Run(r) => anyhow::Error::from(r),
         other => InputError(format!("error: {other}")).into(),

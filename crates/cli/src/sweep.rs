@@ -9,14 +9,14 @@ use std::process::ExitCode;
 use anacomp_netlist::{validate, ElementKind, Netlist, ValidateOptions};
 use anacomp_patch::{PatchFile, Sp};
 use anacomp_scaling::{apply_settings, forward, CoefficientSheet, GainRule, MaxValues, PotSheet};
-use anacomp_stats::{output_stats, Method, StatsRequest};
+use anacomp_stats::{output_stats, StatsRequest};
 use clap::Args;
 use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::common::{self, InputError};
 use crate::scale::Sheets;
-use crate::stats::MethodArg;
+use crate::stats::NoiseQuery;
 
 /// Re-run `stats` over a grid of parameters.
 #[derive(Args)]
@@ -26,26 +26,11 @@ use crate::stats::MethodArg;
 pub struct SweepArgs {
     /// The patch file (YAML).
     pub patch: PathBuf,
-    /// The noise generator where the white noise enters.
-    #[arg(long)]
-    pub input: String,
-    /// An output amplifier (repeatable).
-    #[arg(long = "output", required = true)]
-    pub outputs: Vec<String>,
+    #[command(flatten)]
+    pub query: NoiseQuery,
     /// NAME=FROM:TO:STEPS or NAME=V1,V2,… (repeatable; at most two).
     #[arg(long = "vary", required = true)]
     pub vary: Vec<String>,
-    /// Observation time, problem seconds (default: the patch's run length).
-    #[arg(long)]
-    pub t2: Option<f64>,
-    #[arg(long, value_enum, default_value = "adjoint")]
-    pub method: MethodArg,
-    #[arg(long, default_value_t = 2000)]
-    pub runs: usize,
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
-    #[arg(long)]
-    pub intensity: Option<f64>,
     #[command(flatten)]
     pub sheets: Sheets,
     #[arg(long, default_value = "scaling/er1193-coefficients.yaml")]
@@ -133,7 +118,8 @@ pub fn main(a: SweepArgs) -> anyhow::Result<ExitCode> {
         .map_err(|e| bad(e.to_string()))?
         .file;
     let net = &l.net;
-    let t2 = a.t2.unwrap_or_else(|| common::op_seconds(net));
+    let base_req = a.query.request(net);
+    let t2 = base_req.t2;
     // Decide how each name reaches the patch; load the sheets only when needed.
     let mut needs_sheets = false;
     let knobs: Vec<Knob> = axes
@@ -175,7 +161,6 @@ pub fn main(a: SweepArgs) -> anyhow::Result<ExitCode> {
     } else {
         None
     };
-    let method = Method::from(a.method);
     let grid: Vec<Vec<f64>> = match axes.len() {
         1 => axes[0].values.iter().map(|&x| vec![x]).collect(),
         _ => axes[1]
@@ -216,15 +201,10 @@ pub fn main(a: SweepArgs) -> anyhow::Result<ExitCode> {
             }
         }
         let n = reload(&file)?;
+        // The same query at every point: t2 as the base patch's.
         let req = StatsRequest {
-            input: a.input.clone(),
-            outputs: a.outputs.clone(),
             t2,
-            intensity: a.intensity,
-            method,
-            runs: a.runs,
-            seed: a.seed,
-            dt: None,
+            ..base_req.clone()
         };
         let res = output_stats(&n, &req)?;
         Ok(res
@@ -288,7 +268,7 @@ pub fn main(a: SweepArgs) -> anyhow::Result<ExitCode> {
         anacomp_recorder::write_atomic(csv, s.as_bytes())?;
     }
     if let Some(png) = &a.png {
-        write_plots(png, &net.title, &axes, &a.outputs, &rows)?;
+        write_plots(png, &net.title, &axes, &a.query.outputs, &rows)?;
     }
     if a.json {
         println!("{}", serde_json::to_string_pretty(&rows)?);

@@ -100,9 +100,6 @@ pub struct Program {
     /// Every computed slot the same way, for evaluations that need all values:
     /// (slot, row end) and the entries.
     pub(crate) fast_values: Option<(Vec<SlotEnd>, Vec<Entry>)>,
-    /// The amplifier outputs that are not states, folded the same way: all
-    /// the overload watch needs at a step end.
-    pub(crate) fast_amps: Option<(Vec<SlotEnd>, Vec<Entry>)>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -334,7 +331,6 @@ impl Program {
             scratch_len,
             fast_derivs: None,
             fast_values: None,
-            fast_amps: None,
         };
         if let Some(lf) = prog.linear_form() {
             let nnz: usize = lf.derivs.iter().map(|r| r.len()).sum();
@@ -348,23 +344,6 @@ impl Program {
                     ends.push(entries.len() as u32);
                 }
                 prog.fast_derivs = Some((ends, entries));
-            }
-            let state_slots: Vec<u32> = prog.states.iter().map(|s| s.0).collect();
-            let amps: Vec<u32> = prog
-                .amplifiers
-                .iter()
-                .copied()
-                .filter(|a| !state_slots.contains(a))
-                .collect();
-            let nnz_a: usize = amps.iter().map(|&s| lf.rows[s as usize].len()).sum();
-            if nnz_a <= 4 * prog.terms.len() {
-                let mut ends = Vec::with_capacity(amps.len());
-                let mut entries = Vec::with_capacity(nnz_a);
-                for &s in &amps {
-                    entries.extend_from_slice(&lf.rows[s as usize]);
-                    ends.push((s, entries.len() as u32));
-                }
-                prog.fast_amps = Some((ends, entries));
             }
             let computed = prog.evaluation_order();
             let nnz_v: usize = computed.iter().map(|&s| lf.rows[s as usize].len()).sum();

@@ -241,27 +241,6 @@ impl Program {
         Ok(())
     }
 
-    /// Computes the amplifier outputs only (what the overload watch reads),
-    /// from the folded form when the patch has one; otherwise everything.
-    /// Other slots may then be stale: call [`Program::eval`] before reading them.
-    pub fn observe(&self, ws: &mut Workspace, y: &[f64]) -> Result<(), EvalError> {
-        let Some((ends, entries)) = &self.fast_amps else {
-            return self.eval(ws, y);
-        };
-        self.gather_inputs(ws, y);
-        let v = &mut ws.values;
-        for (k, &(s, _)) in self.states.iter().enumerate() {
-            v[s as usize] = y[k];
-        }
-        let x = &ws.inputs[..];
-        let mut start = 0usize;
-        for &(slot, end) in ends {
-            v[slot as usize] = dot(&entries[start..end as usize], x);
-            start = end as usize;
-        }
-        Ok(())
-    }
-
     /// Fills `xu` = [y; 1; noise…] for [`LtiRk4`].
     pub fn lti_inputs(&self, ws: &Workspace, y: &[f64], xu: &mut [f64]) {
         let n = y.len();
