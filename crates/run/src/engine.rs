@@ -134,6 +134,18 @@ impl Watch {
     /// The same from one value per amplifier, in `slots` order.
     #[inline]
     fn observe_dense(&mut self, obs: &[f64], t_prev: f64, t: f64) -> bool {
+        // Most steps set no new peak, and an output can only pass the limit
+        // by passing its peak: one branch-free scan decides, and the full
+        // bookkeeping runs only when some output grew.
+        let obs = &obs[..self.peak.len()];
+        let mut grew = false;
+        for (x, p) in obs.iter().zip(&self.peak) {
+            grew |= x.abs() > *p;
+        }
+        if !grew {
+            self.prev.copy_from_slice(obs);
+            return false;
+        }
         self.observe_with(|i| obs[i], t_prev, t, false)
     }
 
