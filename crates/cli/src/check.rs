@@ -35,15 +35,30 @@ pub fn main(a: CheckArgs) -> anyhow::Result<ExitCode> {
     }
     let n = &l.net;
     let count = |k: &str| n.elements.iter().filter(|e| e.kind.name() == k).count();
+    // The inventory names every kind present, in the order of an operator's sheet.
+    let kinds = [
+        "integrator",
+        "summer",
+        "inverter",
+        "pot",
+        "multiplier",
+        "function",
+        "noise",
+        "reference",
+        "timebase",
+    ];
+    let inventory: Vec<String> = kinds
+        .iter()
+        .filter_map(|k| {
+            let c = count(k);
+            (c > 0).then(|| format!("{c} {k}{}", if c == 1 { "" } else { "s" }))
+        })
+        .collect();
     println!(
-        "{}: ok — {} elements ({} integrators, {} summers, {} inverters, {} pots, {} multipliers), {} channels, {} warning(s)",
+        "{}: ok — {} elements ({}), {} channels, {} warning(s)",
         a.patch.display(),
         n.elements.len(),
-        count("integrator"),
-        count("summer"),
-        count("inverter"),
-        count("pot"),
-        count("multiplier"),
+        inventory.join(", "),
         n.channels.len(),
         l.warnings.len()
     );
