@@ -427,11 +427,6 @@ impl Program {
         }
         v
     }
-
-    /// Number of ops on the tape (a loop block counts its members).
-    pub fn tape_len(&self) -> usize {
-        self.evaluation_order().len()
-    }
 }
 
 /// Reorders a topologically sorted tape by dependency level, and within a

@@ -31,8 +31,6 @@ pub enum PassError {
     BadFactor { id: String, factor: f64 },
     #[error("function generator `{id}` is driven by a rescaled signal; a nonlinear element cannot be rescaled through")]
     ThroughFunction { id: String },
-    #[error("pot {number} of the sheet has no pot with that number in the patch")]
-    NoSuchPot { number: u32 },
     #[error("pot {id} (number {number}) feeds no amplifier input, so its gain cannot be set")]
     PotFeedsNothing { id: String, number: u32 },
 }
