@@ -241,13 +241,11 @@ impl Program {
         Ok(())
     }
 
-    /// Fills `xu` = [y; 1; noise…] for [`LtiRk4`].
-    pub fn lti_inputs(&self, ws: &Workspace, y: &[f64], xu: &mut [f64]) {
-        let n = y.len();
-        xu[..n].copy_from_slice(y);
-        xu[n] = 1.0;
+    /// Writes the held noise values into `u[1..]` (u = [1, noise…] of
+    /// [`LtiRk4`]'s buffers).
+    pub fn lti_noise(&self, ws: &Workspace, u: &mut [f64]) {
         for (j, &(s, _, _)) in self.noises.iter().enumerate() {
-            xu[n + 1 + j] = ws.values[s as usize];
+            u[1 + j] = ws.values[s as usize];
         }
     }
 
@@ -282,44 +280,52 @@ impl Program {
         let ha4 = &ha3 * &ha;
         let m = &id + &ha + &ha2 / 2.0 + &ha3 / 6.0 + &ha4 / 24.0;
         let k = (&id + &ha / 2.0 + &ha2 / 6.0 + &ha3 / 24.0) * b * h;
-        // The amplifier outputs (the overload watch's inputs, states included)
-        // as C y + D u, column-major like M and K.
-        let na = self.amplifiers.len();
-        let mut c = vec![0.0; na * n];
-        let mut d = vec![0.0; na * wu];
-        for (i, &slot) in self.amplifiers.iter().enumerate() {
+        // The amplifiers that are not states, as C y + D u. Their values after
+        // the step, C (M y + K u) + D u, are more rows of the same product, so
+        // one pass over [y; u] gives the new state and everything the overload
+        // watch needs (a state is its own output).
+        let is_state: std::collections::HashSet<u32> = self.states.iter().map(|s| s.0).collect();
+        let extra: Vec<u32> = self
+            .amplifiers
+            .iter()
+            .copied()
+            .filter(|s| !is_state.contains(s))
+            .collect();
+        let ne = extra.len();
+        let mut c = nalgebra::DMatrix::<f64>::zeros(ne, n);
+        let mut d = nalgebra::DMatrix::<f64>::zeros(ne, wu);
+        for (i, &slot) in extra.iter().enumerate() {
             for &(col, v) in &lf.rows[slot as usize] {
                 let col = col as usize;
                 if col < n {
-                    c[col * na + i] += v;
+                    c[(i, col)] += v;
                 } else {
-                    d[(col - n) * na + i] += v;
+                    d[(i, col - n)] += v;
                 }
+            }
+        }
+        let cm = &c * &m;
+        let ckd = &c * &k + &d;
+        let rows = n + ne;
+        let cols = n + wu;
+        let mut full = vec![0.0; rows * cols];
+        // Column-major, rows [states; extra amplifiers], columns [y; u].
+        for col in 0..cols {
+            for r in 0..rows {
+                full[col * rows + r] = match (r < n, col < n) {
+                    (true, true) => m[(r, col)],
+                    (true, false) => k[(r, col - n)],
+                    (false, true) => cm[(r - n, col)],
+                    (false, false) => ckd[(r - n, col - n)],
+                };
             }
         }
         Some(LtiRk4 {
             n,
             wu,
             h,
-            na,
-            // Column-major, so a step is a sum of scaled columns: the inner loop
-            // runs over rows with no dependency between them and vectorises.
-            step: {
-                // Column-major [M | K]: n rows, n + wu columns.
-                let mut cm = Vec::with_capacity(n * (n + wu));
-                for c in 0..n {
-                    cm.extend((0..n).map(|r| m[(r, c)]));
-                }
-                for c in 0..wu {
-                    cm.extend((0..n).map(|r| k[(r, c)]));
-                }
-                Packed::from_col_major(&cm, n, n + wu)
-            },
-            obs: {
-                let mut cm = c;
-                cm.extend_from_slice(&d);
-                Packed::from_col_major(&cm, na, n + wu)
-            },
+            extra,
+            step: Packed::from_col_major(&full, rows, cols),
         })
     }
 
@@ -584,38 +590,55 @@ mod tests {
 /// One RK4 step of a linear time-invariant patch as a matrix (see
 /// [`Program::lti_rk4`]): the same arithmetic as four stage evaluations,
 /// summed in advance.
+///
+/// A step reads and writes buffers laid out as [y (n) | u (wu) | extra
+/// amplifier outputs], u = [1, noise…]: the state, its held inputs and every
+/// other amplifier the overload watch needs, side by side, so the run loop
+/// keeps two of them and swaps.
 #[derive(Debug, Clone)]
 pub struct LtiRk4 {
     pub n: usize,
     /// Width of the input vector [1, noise…].
     pub wu: usize,
     pub h: f64,
-    /// Number of amplifier outputs (in `Program::amplifier_slots` order).
-    pub na: usize,
-    /// [M | K] over [y; u].
+    /// Slots of the amplifiers that are not states, in buffer order.
+    pub extra: Vec<u32>,
+    /// [M K; CM CK+D] over [y; u].
     step: Packed,
-    /// [C | D] over [y; u].
-    obs: Packed,
 }
 
 impl LtiRk4 {
-    /// out = M y + K u, with `xu` = [y; u] (length n + wu).
-    #[inline]
-    pub fn step(&self, xu: &[f64], out: &mut [f64]) {
-        self.step.gemv(xu, out);
+    /// Length of a step buffer.
+    pub fn buf_len(&self) -> usize {
+        self.n + self.wu + self.extra.len()
     }
 
-    /// The amplifier outputs at `xu` = [y; u]: C y + D u, one entry per
-    /// amplifier in `Program::amplifier_slots` order.
+    /// Where u starts in a buffer.
+    pub fn u_at(&self) -> usize {
+        self.n
+    }
+
+    /// Where the extra amplifier outputs start in a buffer.
+    pub fn extra_at(&self) -> usize {
+        self.n + self.wu
+    }
+
+    /// One step: `to`'s state and amplifier outputs from `from`'s state and
+    /// inputs (`to`'s u is left alone).
     #[inline]
-    pub fn observe(&self, xu: &[f64], obs: &mut [f64]) {
-        self.obs.gemv(xu, obs);
+    pub fn step(&self, from: &[f64], to: &mut [f64]) {
+        self.step
+            .gemv_split(&from[..self.n + self.wu], to, self.n, self.wu);
     }
 }
 
-/// A matrix packed for [`gemv_packed`]: blocks of four rows, each block
-/// stored column after column, so the kernel streams through it with the
-/// four partial sums in registers and no bounds checks in the inner loop.
+/// Rows per block of [`Packed`]: eight partial sums are four independent
+/// two-wide chains, enough to hide the adder's latency.
+const BLOCK: usize = 8;
+
+/// A matrix packed for its product with a vector: blocks of eight rows, each
+/// block stored column after column, so the kernel streams through it with
+/// the partial sums in registers and no bounds checks in the inner loop.
 #[derive(Debug, Clone)]
 struct Packed {
     rows: usize,
@@ -626,14 +649,14 @@ struct Packed {
 impl Packed {
     /// From a column-major rows × cols matrix.
     fn from_col_major(m: &[f64], rows: usize, cols: usize) -> Packed {
-        let blocks = rows.div_ceil(4);
-        let mut data = vec![0.0; blocks * 4 * cols];
+        let blocks = rows.div_ceil(BLOCK);
+        let mut data = vec![0.0; blocks * BLOCK * cols];
         for blk in 0..blocks {
             for c in 0..cols {
-                for j in 0..4 {
-                    let r = blk * 4 + j;
+                for j in 0..BLOCK {
+                    let r = blk * BLOCK + j;
                     if r < rows {
-                        data[(blk * cols + c) * 4 + j] = m[c * rows + r];
+                        data[(blk * cols + c) * BLOCK + j] = m[c * rows + r];
                     }
                 }
             }
@@ -641,21 +664,23 @@ impl Packed {
         Packed { rows, cols, data }
     }
 
-    /// out = P x.
+    /// The product P x, with rows below `split` written to `out[r]` and the
+    /// rest `gap` places further on.
     #[inline]
-    fn gemv(&self, x: &[f64], out: &mut [f64]) {
+    fn gemv_split(&self, x: &[f64], out: &mut [f64], split: usize, gap: usize) {
         let x = &x[..self.cols];
-        for (blk, chunk) in self.data.chunks_exact(4 * self.cols).enumerate() {
-            let mut acc = [0.0f64; 4];
-            for (col, &xc) in chunk.chunks_exact(4).zip(x) {
-                acc[0] += col[0] * xc;
-                acc[1] += col[1] * xc;
-                acc[2] += col[2] * xc;
-                acc[3] += col[3] * xc;
+        for (blk, chunk) in self.data.chunks_exact(BLOCK * self.cols).enumerate() {
+            let mut acc = [0.0f64; BLOCK];
+            for (col, &xc) in chunk.chunks_exact(BLOCK).zip(x) {
+                for j in 0..BLOCK {
+                    acc[j] += col[j] * xc;
+                }
             }
-            let r = blk * 4;
-            let n = (self.rows - r).min(4);
-            out[r..r + n].copy_from_slice(&acc[..n]);
+            let r0 = blk * BLOCK;
+            let end = (r0 + BLOCK).min(self.rows);
+            for (r, &a) in (r0..end).zip(&acc) {
+                out[if r < split { r } else { r + gap }] = a;
+            }
         }
     }
 }

@@ -4,7 +4,7 @@
 
 use anacomp_netlist::{Method, Mode, ModeSegment, Netlist};
 use anacomp_ode::{Dopri5, Rk4, StepError, System, Tolerances};
-use anacomp_program::{EvalError, Program, Workspace};
+use anacomp_program::{EvalError, LtiRk4, Program, Workspace};
 
 use crate::result::{Overload, Peak, Run, RunStats, StopReason};
 
@@ -126,33 +126,23 @@ impl Watch {
     #[inline]
     fn observe(&mut self, v: &[f64], t_prev: f64, t: f64, first: bool) -> bool {
         let slots = std::mem::take(&mut self.slots);
-        let new = self.observe_with(|i| v[slots[i] as usize], t_prev, t, first);
+        let mut prev = std::mem::take(&mut self.prev);
+        let new = self.observe_with(|i| v[slots[i] as usize], |i| prev[i], t_prev, t, first);
+        for (p, &s) in prev.iter_mut().zip(&slots) {
+            *p = v[s as usize];
+        }
         self.slots = slots;
+        self.prev = prev;
         new
     }
 
-    /// The same from one value per amplifier, in `slots` order.
-    #[inline]
-    fn observe_dense(&mut self, obs: &[f64], t_prev: f64, t: f64) -> bool {
-        // Most steps set no new peak, and an output can only pass the limit
-        // by passing its peak: one branch-free scan decides, and the full
-        // bookkeeping runs only when some output grew.
-        let obs = &obs[..self.peak.len()];
-        let mut grew = false;
-        for (x, p) in obs.iter().zip(&self.peak) {
-            grew |= x.abs() > *p;
-        }
-        if !grew {
-            self.prev.copy_from_slice(obs);
-            return false;
-        }
-        self.observe_with(|i| obs[i], t_prev, t, false)
-    }
-
+    /// The bookkeeping of one step from the values `get` at `t` and `prev`
+    /// at `t_prev` (watch index → value); leaves `self.prev` alone.
     #[inline(always)]
     fn observe_with(
         &mut self,
         get: impl Fn(usize) -> f64,
+        prev: impl Fn(usize) -> f64,
         t_prev: f64,
         t: f64,
         first: bool,
@@ -169,7 +159,7 @@ impl Watch {
             // A relative 1e-9 above the limit: a ramp that ends exactly at
             // reference is not an overload because of its last rounding bit.
             if a > self.threshold * (1.0 + 1e-9) && self.latched[i].is_none() {
-                let p = self.prev[i].abs();
+                let p = prev(i).abs();
                 // Linear interpolation of |x| over the step places the crossing within it.
                 let tc = if first || p >= a || p > self.threshold {
                     t
@@ -187,9 +177,75 @@ impl Watch {
                 }
                 new = true;
             }
-            self.prev[i] = x;
         }
         new
+    }
+}
+
+/// The matrix path's buffers: two of [`LtiRk4`]'s layout, swapped every step,
+/// and the watch's peaks in the same layout, so the common step (no output
+/// past its peak) is one product and one branch-free scan.
+struct LtiBuffers {
+    bufs: [Vec<f64>; 2],
+    cur: usize,
+    /// Peak |value| per buffer position; `f64::MAX` where nothing is watched
+    /// (inputs, states that are not amplifiers), so only NaN or ∞ trips it.
+    zpeak: Vec<f64>,
+    /// Watch index → buffer position.
+    pos: Vec<usize>,
+}
+
+impl LtiBuffers {
+    fn new(prog: &Program, l: &LtiRk4, watch: &Watch) -> Self {
+        let mut at = vec![usize::MAX; prog.n_slots() + 1];
+        for (k, s) in prog.state_slots().enumerate() {
+            at[s as usize] = k;
+        }
+        for (j, &s) in l.extra.iter().enumerate() {
+            at[s as usize] = l.extra_at() + j;
+        }
+        let pos: Vec<usize> = watch.slots.iter().map(|&s| at[s as usize]).collect();
+        debug_assert!(pos.iter().all(|&p| p < l.buf_len()));
+        let mut b = vec![0.0; l.buf_len()];
+        b[l.u_at()] = 1.0;
+        LtiBuffers {
+            bufs: [b.clone(), b],
+            cur: 0,
+            zpeak: vec![f64::MAX; l.buf_len()],
+            pos,
+        }
+    }
+
+    /// Loads the state, inputs and amplifier outputs at the start of a segment
+    /// (`ws` evaluated at `y`), and the watch's peaks.
+    fn load(&mut self, prog: &Program, l: &LtiRk4, ws: &Workspace, y: &[f64], watch: &Watch) {
+        let b = &mut self.bufs[self.cur];
+        b[..l.n].copy_from_slice(y);
+        let ea = l.extra_at();
+        for (j, &s) in l.extra.iter().enumerate() {
+            b[ea + j] = ws.values[s as usize];
+        }
+        self.set_inputs(prog, l, ws);
+        for (i, &p) in self.pos.iter().enumerate() {
+            self.zpeak[p] = watch.peak[i];
+        }
+    }
+
+    /// New held noise values, into both buffers.
+    fn set_inputs(&mut self, prog: &Program, l: &LtiRk4, ws: &Workspace) {
+        let (u0, u1) = (l.u_at(), l.u_at() + l.wu);
+        for b in &mut self.bufs {
+            prog.lti_noise(ws, &mut b[u0..u1]);
+        }
+    }
+
+    /// Writes the amplifier outputs of `ws` into the buffer `b` (after a
+    /// step taken another way).
+    fn store_outputs(l: &LtiRk4, ws: &Workspace, b: &mut [f64]) {
+        let ea = l.extra_at();
+        for (j, &s) in l.extra.iter().enumerate() {
+            b[ea + j] = ws.values[s as usize];
+        }
     }
 }
 
@@ -306,6 +362,20 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
         }};
     }
 
+    // The machine stopped at the crossing `tc`: drop the samples past it
+    // (the state is left there for the final sample).
+    macro_rules! drop_samples_after {
+        ($tc:expr) => {
+            while time.last().is_some_and(|&l| l * ts > $tc + 1e-9 * sample) {
+                time.pop();
+                for tr in traces.iter_mut() {
+                    tr.pop();
+                }
+                next_sample -= 1;
+            }
+        };
+    }
+
     set_noise(&mut ws, 0.0);
     prog.initial_state(&mut ws, &mut y)
         .map_err(|e| eval_err(0.0, e))?;
@@ -316,9 +386,7 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
         Integrator::Rk4 { dt } => prog.lti_rk4(dt),
         Integrator::Dopri5 { .. } => None,
     };
-    let mut u_lti = vec![0.0; lti.as_ref().map(|l| l.n + l.wu).unwrap_or(0)];
-    let mut obs = vec![0.0; lti.as_ref().map(|l| l.na).unwrap_or(0)];
-    let mut lti_step = false;
+    let mut lti_bufs = lti.as_ref().map(|l| LtiBuffers::new(prog, l, &watch));
     let mut f0_valid;
     let mut dopri = match integrator {
         Integrator::Dopri5 { rtol, atol } => Some(Dopri5::new(
@@ -352,6 +420,140 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
                 }
             }
             Mode::Op => {
+                if let (Some(l), Some(lb), Integrator::Rk4 { dt }) =
+                    (lti.as_ref(), lti_bufs.as_mut(), integrator)
+                {
+                    // A linear time-invariant patch: the four stages summed in
+                    // advance into one matrix, which also yields the amplifier
+                    // outputs the watch needs; slopes only when a sample falls
+                    // inside a step.
+                    let mut last_tick = tick_of(t);
+                    set_noise(&mut ws, t);
+                    set_noise(&mut ws_s, t);
+                    prog.eval(&mut ws, &y).map_err(|e| eval_err(t, e))?;
+                    lb.load(prog, l, &ws, &y, &watch);
+                    while t < t_end - 1e-12 * t_end.abs().max(1.0) {
+                        let mut limit = t_end;
+                        if noisy {
+                            let tick = tick_of(t);
+                            if tick != last_tick {
+                                last_tick = tick;
+                                set_noise(&mut ws, t);
+                                set_noise(&mut ws_s, t);
+                                lb.set_inputs(prog, l, &ws);
+                            }
+                            limit = limit.min((tick + 1) as f64 * clock);
+                        }
+                        let h = if limit - t < dt * (1.0 + 1e-9) {
+                            limit - t
+                        } else {
+                            dt
+                        };
+                        let t0 = t;
+                        let [b0, b1] = &mut lb.bufs;
+                        let (from, to) = if lb.cur == 0 { (b0, b1) } else { (b1, b0) };
+                        if (h - l.h).abs() <= 1e-12 * l.h {
+                            l.step(from, to);
+                        } else {
+                            // A short step (a segment end or noise tick off the step
+                            // grid): the four stages.
+                            y.copy_from_slice(&from[..n]);
+                            prog.derivs_at(&mut ws, Mode::Op, &y, &mut f0)
+                                .map_err(|e| eval_err(t, e))?;
+                            let mut m = Machine {
+                                prog,
+                                ws: &mut ws,
+                                mode: Mode::Op,
+                            };
+                            rk4.step_with_k1(&mut m, t, &mut y, h, &f0)
+                                .map_err(|e| eval_err(t, e))?;
+                            prog.eval(&mut ws, &y).map_err(|e| eval_err(t + h, e))?;
+                            to[..n].copy_from_slice(&y);
+                            LtiBuffers::store_outputs(l, &ws, to);
+                        }
+                        lb.cur ^= 1;
+                        let (prev, now) = (&*from, &*to);
+                        t = if (limit - (t + h)).abs() < 1e-12 * limit.abs().max(1.0) {
+                            limit
+                        } else {
+                            t + h
+                        };
+                        stats.steps += 1;
+                        stats.rhs_evals += 4;
+                        // An output can only pass the limit by passing its peak, and
+                        // NaN fails every comparison: one branch-free scan decides
+                        // whether this step needs any bookkeeping at all.
+                        let mut grew = false;
+                        for (x, p) in now.iter().zip(&lb.zpeak) {
+                            grew |= past(*x, *p);
+                        }
+                        if grew && !now[..n].iter().all(|v| v.is_finite()) {
+                            y.copy_from_slice(&now[..n]);
+                            return Err(non_finite(prog, &mut ws, &y, t / ts));
+                        }
+                        let mut slopes = false;
+                        macro_rules! slopes {
+                            () => {
+                                slopes!(last);
+                                slopes = true;
+                            };
+                            (last) => {
+                                if !slopes {
+                                    y0.copy_from_slice(&prev[..n]);
+                                    y.copy_from_slice(&now[..n]);
+                                    prog.derivs_at(&mut ws, Mode::Op, &y0, &mut f0)
+                                        .map_err(|e| eval_err(t0, e))?;
+                                    prog.derivs_at(&mut ws, Mode::Op, &y, &mut f1)
+                                        .map_err(|e| eval_err(t, e))?;
+                                }
+                            };
+                        }
+                        // Samples inside (t0, t].
+                        loop {
+                            let tsm = next_sample as f64 * sample;
+                            if next_sample >= n_samples || tsm > t + 1e-9 * sample {
+                                break;
+                            }
+                            if (tsm - t).abs() <= 1e-9 * sample {
+                                ys.copy_from_slice(&now[..n]);
+                            } else {
+                                slopes!();
+                                hermite(t0, t, &y0, &y, &f0, &f1, tsm.max(t0), &mut ys);
+                            }
+                            prog.eval(&mut ws_s, &ys).map_err(|e| eval_err(tsm, e))?;
+                            time.push(tsm / ts);
+                            for (k, &s) in slots.iter().enumerate() {
+                                traces[k].push(ws_s.values[s as usize]);
+                            }
+                            next_sample += 1;
+                        }
+                        if grew {
+                            let pos = &lb.pos;
+                            let latched =
+                                watch.observe_with(|i| now[pos[i]], |i| prev[pos[i]], t0, t, false);
+                            for (i, &p) in pos.iter().enumerate() {
+                                lb.zpeak[p] = watch.peak[i];
+                            }
+                            if latched && opts.halt_on_overload {
+                                let i = watch.first_new.expect("latched");
+                                let tc = watch.latched[i].expect("latched");
+                                halted = Some((tc, prog.name(watch.slots[i]).to_string()));
+                                drop_samples_after!(tc);
+                                slopes!(last);
+                                hermite(t0, t, &y0, &y, &f0, &f1, tc, &mut ys);
+                                prog.eval(&mut ws, &ys).map_err(|e| eval_err(tc, e))?;
+                                break 'modes;
+                            }
+                        }
+                    }
+                    let now = &lb.bufs[lb.cur];
+                    y.copy_from_slice(&now[..n]);
+                    for (p, &i) in watch.prev.iter_mut().zip(&lb.pos) {
+                        *p = now[i];
+                    }
+                    t = t_end;
+                    continue 'modes;
+                }
                 if let Some(d) = dopri.as_mut() {
                     d.reset();
                 }
@@ -394,29 +596,17 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
                             } else {
                                 dt
                             };
-                            match &lti {
-                                Some(l) if (h - l.h).abs() <= 1e-12 * l.h => {
-                                    // A linear time-invariant patch: the four stages summed
-                                    // in advance into one matrix.
-                                    prog.lti_inputs(&ws, &y0, &mut u_lti);
-                                    l.step(&u_lti, &mut y);
-                                    lti_step = true;
-                                }
-                                _ => {
-                                    if !f0_valid {
-                                        prog.derivs_at(&mut ws, Mode::Op, &y, &mut f0)
-                                            .map_err(|e| eval_err(t, e))?;
-                                    }
-                                    let mut m = Machine {
-                                        prog,
-                                        ws: &mut ws,
-                                        mode: Mode::Op,
-                                    };
-                                    rk4.step_with_k1(&mut m, t, &mut y, h, &f0)
-                                        .map_err(|e| eval_err(t, e))?;
-                                    lti_step = false;
-                                }
+                            if !f0_valid {
+                                prog.derivs_at(&mut ws, Mode::Op, &y, &mut f0)
+                                    .map_err(|e| eval_err(t, e))?;
                             }
+                            let mut m = Machine {
+                                prog,
+                                ws: &mut ws,
+                                mode: Mode::Op,
+                            };
+                            rk4.step_with_k1(&mut m, t, &mut y, h, &f0)
+                                .map_err(|e| eval_err(t, e))?;
                             t = if (limit - (t + h)).abs() < 1e-12 * limit.abs().max(1.0) {
                                 limit
                             } else {
@@ -455,34 +645,10 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
                     stats.steps += 1;
                     // Values and derivative at the new state: the overload check,
                     // the end slope for sampling, and the next step's first stage.
-                    // After a matrix step only the amplifiers are needed, and the
-                    // slopes only when a sample falls inside the step.
-                    let mut f_ready = true;
-                    if lti_step {
-                        if let Some(l) = &lti {
-                            u_lti[..n].copy_from_slice(&y);
-                            l.observe(&u_lti, &mut obs);
-                        }
-                        if !y.iter().sum::<f64>().is_finite() {
-                            return Err(non_finite(prog, &mut ws, &y, t / ts));
-                        }
-                        let sample_inside = next_sample < n_samples
-                            && next_sample as f64 * sample <= t + 1e-9 * sample;
-                        if sample_inside || opts.halt_on_overload {
-                            prog.derivs_at(&mut ws, Mode::Op, &y0, &mut f0)
-                                .map_err(|e| eval_err(t0, e))?;
-                            prog.derivs_at(&mut ws, Mode::Op, &y, &mut f1)
-                                .map_err(|e| eval_err(t, e))?;
-                        } else {
-                            f_ready = false;
-                        }
-                    } else {
-                        prog.rhs(&mut ws, Mode::Op, &y, &mut f1)
-                            .map_err(|e| eval_err(t, e))?;
-                        if !y.iter().sum::<f64>().is_finite() || !f1.iter().sum::<f64>().is_finite()
-                        {
-                            return Err(non_finite(prog, &mut ws, &y, t / ts));
-                        }
+                    prog.rhs(&mut ws, Mode::Op, &y, &mut f1)
+                        .map_err(|e| eval_err(t, e))?;
+                    if !y.iter().sum::<f64>().is_finite() || !f1.iter().sum::<f64>().is_finite() {
+                        return Err(non_finite(prog, &mut ws, &y, t / ts));
                     }
                     // Samples inside (t0, t].
                     loop {
@@ -509,24 +675,12 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
                         }
                         next_sample += 1;
                     }
-                    let latched = if lti_step {
-                        watch.observe_dense(&obs, t0, t)
-                    } else {
-                        watch.observe(&ws.values, t0, t, false)
-                    };
+                    let latched = watch.observe(&ws.values, t0, t, false);
                     if latched && opts.halt_on_overload {
                         let i = watch.first_new.expect("latched");
                         let tc = watch.latched[i].expect("latched");
                         halted = Some((tc, prog.name(watch.slots[i]).to_string()));
-                        // The machine stopped at the crossing: drop the samples past it
-                        // and leave the state there for the final sample.
-                        while time.last().is_some_and(|&l| l * ts > tc + 1e-9 * sample) {
-                            time.pop();
-                            for tr in traces.iter_mut() {
-                                tr.pop();
-                            }
-                            next_sample -= 1;
-                        }
+                        drop_samples_after!(tc);
                         if let Some(d) = dopri.as_ref() {
                             if d.interpolate(tc, &mut ys).is_err() {
                                 ys.copy_from_slice(&y);
@@ -537,10 +691,8 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
                         prog.eval(&mut ws, &ys).map_err(|e| eval_err(tc, e))?;
                         break 'modes;
                     }
-                    if f_ready {
-                        f0.copy_from_slice(&f1);
-                    }
-                    f0_valid = f_ready;
+                    f0.copy_from_slice(&f1);
+                    f0_valid = true;
                 }
                 t = t_end;
             }
@@ -605,6 +757,13 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
         stop,
         stats,
     })
+}
+
+/// True unless |x| ≤ p, so NaN (which fails every comparison) counts too.
+#[inline(always)]
+#[allow(clippy::neg_cmp_op_on_partial_ord)]
+fn past(x: f64, p: f64) -> bool {
+    !(x.abs() <= p)
 }
 
 /// Cubic Hermite interpolation of the state inside an RK4 step, from the

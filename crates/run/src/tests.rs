@@ -441,6 +441,138 @@ proptest! {
     }
 }
 
+/// The same patch twice: as written (linear and time-invariant, so RK4 takes
+/// the matrix path) and with an unused multiplier (stage-wise RK4).
+fn both_paths(body: &str) -> ((Netlist, Program), (Netlist, Program)) {
+    let with_mul = body.replacen(
+        "elements:\n",
+        "elements:\n  - {id: R9, kind: reference, value: 1}\n  - {id: M9, kind: multiplier, inputs: [{from: R9}, {from: R9}]}\n",
+        1,
+    );
+    let a = build(body);
+    let b = build(&with_mul);
+    assert!(a.1.lti_rk4(0.01).is_some() && b.1.lti_rk4(0.01).is_none());
+    (a, b)
+}
+
+/// Everything a run reports agrees to rounding between the two paths.
+fn assert_same_run(a: &Run, b: &Run, names: &[&str]) {
+    assert_eq!(a.time.len(), b.time.len());
+    for (x, y) in a.time.iter().zip(&b.time) {
+        assert!((x - y).abs() <= 1e-12, "sample time {x} vs {y}");
+    }
+    for name in names {
+        for (x, y) in a.trace(name).unwrap().iter().zip(b.trace(name).unwrap()) {
+            assert!(
+                (x - y).abs() <= 1e-12 * x.abs().max(1.0),
+                "{name}: {x} vs {y} (tol 1e-12)"
+            );
+        }
+    }
+    let pb: Vec<_> = b.peaks.iter().filter(|p| p.element != "M9").collect();
+    assert_eq!(a.peaks.len(), pb.len());
+    for (pa, pb) in a.peaks.iter().zip(pb) {
+        assert_eq!(pa.element, pb.element);
+        assert!(
+            (pa.peak - pb.peak).abs() <= 1e-12 * pa.peak.max(1.0) && pa.time == pb.time,
+            "{}: peak {} at {} vs {} at {}",
+            pa.element,
+            pa.peak,
+            pa.time,
+            pb.peak,
+            pb.time
+        );
+    }
+    assert_eq!(a.overloads.len(), b.overloads.len());
+    for (oa, ob) in a.overloads.iter().zip(&b.overloads) {
+        assert_eq!(oa.element, ob.element);
+        assert!(
+            (oa.first_time - ob.first_time).abs() <= 1e-10,
+            "{} latched at {} vs {}",
+            oa.element,
+            oa.first_time,
+            ob.first_time
+        );
+    }
+    match (&a.stop, &b.stop) {
+        (StopReason::Completed { time: x }, StopReason::Completed { time: y }) => {
+            assert!((x - y).abs() <= 1e-12)
+        }
+        (
+            StopReason::HaltedOnOverload {
+                time: x,
+                element: ex,
+            },
+            StopReason::HaltedOnOverload {
+                time: y,
+                element: ey,
+            },
+        ) => assert!(
+            ex == ey && (x - y).abs() <= 1e-10,
+            "{ex} at {x} vs {ey} at {y}"
+        ),
+        (x, y) => panic!("stops differ: {x:?} vs {y:?}"),
+    }
+    assert_eq!(a.stats.steps, b.stats.steps);
+}
+
+#[test]
+fn matrix_path_handles_modes_short_steps_off_grid_ticks_and_overloads() {
+    // A slowly growing oscillation (it overloads near t = 4) driven by noise whose
+    // clock (0.025) is off the step grid (0.01), through IC, OP, HOLD, OP segments
+    // whose lengths are not whole steps, sampled off the step grid (0.037) so the
+    // Hermite slopes are used. Both paths must report the same run to rounding.
+    let body = "elements:\n  - {id: W, kind: noise, intensity: 0.01, seed: 5}\n  - {id: A, kind: integrator, ic: 0.2, inputs: [{from: B}, {from: W}]}\n  - {id: PG, kind: pot, setting: 0.15, input: A}\n  - {id: B, kind: integrator, inputs: [{from: C, gain: 4}]}\n  - {id: C, kind: summer, inputs: [{from: A}, {from: PG}]}\n  - {id: S, kind: summer, inputs: [{from: A}, {from: B}]}\nrun:\n  noise_clock: 0.025\n  modes: [{mode: ic, duration: 0.5}, {mode: op, duration: 1.234}, {mode: hold, duration: 0.3}, {mode: op, duration: 5.0055}]\n";
+    let ((n1, p1), (n2, p2)) = both_paths(body);
+    for halt in [false, true] {
+        for sample in [0.05, 0.037] {
+            let opts = RunOptions {
+                integrator: Some(Integrator::Rk4 { dt: 0.01 }),
+                sample: Some(sample),
+                halt_on_overload: halt,
+                record: Record::All,
+                ..RunOptions::default()
+            };
+            let a = run(&n1, &p1, &opts).unwrap();
+            let b = run(&n2, &p2, &opts).unwrap();
+            assert!(!a.overloads.is_empty(), "the test patch must overload");
+            assert_eq!(
+                matches!(a.stop, StopReason::HaltedOnOverload { .. }),
+                halt,
+                "{:?}",
+                a.stop
+            );
+            assert_same_run(&a, &b, &["A", "B", "C", "S", "PG", "W"]);
+        }
+    }
+}
+
+#[test]
+fn matrix_path_stops_on_a_non_finite_state() {
+    // x' = 10 x from 0.1 overflows near t = ln(1.8e309)/10 = 71.2. Both paths stop
+    // with an error naming X; the stage-wise path can stop a few steps sooner,
+    // when a stage's slope (10× the state) overflows first.
+    let body = "elements:\n  - {id: X, kind: integrator, ic: 0.1, inputs: [{from: N, gain: 10}]}\n  - {id: N, kind: inverter, inputs: [{from: X}]}\n";
+    let ((n1, p1), (n2, p2)) = both_paths(body);
+    let opts = RunOptions {
+        integrator: Some(Integrator::Rk4 { dt: 0.01 }),
+        until: Some(100.0),
+        ..RunOptions::default()
+    };
+    for (net, prog, window) in [(&n1, &p1, (71.1, 71.3)), (&n2, &p2, (70.5, 71.3))] {
+        match run(net, prog, &opts).unwrap_err() {
+            crate::RunError::NonFinite { element, time, .. } => {
+                assert_eq!(element, "X");
+                assert!(
+                    time > window.0 && time < window.1,
+                    "stopped at {time}, expected within {window:?}"
+                );
+            }
+            e => panic!("expected a non-finite stop, got {e}"),
+        }
+    }
+}
+
 #[test]
 fn matrix_rk4_equals_stagewise_rk4() {
     // A linear time-invariant patch takes the matrix form of RK4; the same patch
