@@ -487,7 +487,7 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
                         for (x, p) in now.iter().zip(&lb.zpeak) {
                             grew |= past(*x, *p);
                         }
-                        if grew && !now[..n].iter().all(|v| v.is_finite()) {
+                        if grew && !now.iter().all(|v| v.is_finite()) {
                             y.copy_from_slice(&now[..n]);
                             return Err(non_finite(prog, &mut ws, &y, t / ts));
                         }
