@@ -340,6 +340,18 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
         }
     };
 
+    // Records the sample at `tsm` of the state `x`.
+    macro_rules! push_sample {
+        ($tsm:expr, $x:expr) => {{
+            prog.eval(&mut ws_s, $x).map_err(|e| eval_err($tsm, e))?;
+            time.push($tsm / ts);
+            for (k, &s) in slots.iter().enumerate() {
+                traces[k].push(ws_s.values[s as usize]);
+            }
+            next_sample += 1;
+        }};
+    }
+
     // Records every sample time in [.., t_hi] whose value is the constant current state.
     macro_rules! sample_constant {
         ($t_hi:expr, $inclusive:expr) => {{
@@ -352,12 +364,7 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
                     break;
                 }
                 set_noise(&mut ws_s, ts_m);
-                prog.eval(&mut ws_s, &y).map_err(|e| eval_err(ts_m, e))?;
-                time.push(ts_m / ts);
-                for (k, &s) in slots.iter().enumerate() {
-                    traces[k].push(ws_s.values[s as usize]);
-                }
-                next_sample += 1;
+                push_sample!(ts_m, &y);
             }
         }};
     }
@@ -382,6 +389,18 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
     watch.observe(&ws.values, 0.0, 0.0, true);
     let mut t = 0.0f64;
     let mut rk4 = Rk4::new(n);
+    // One stage-wise RK4 step of `h` from `y` at `t`, its first stage `f0`.
+    macro_rules! rk4_step {
+        ($h:expr) => {{
+            let mut m = Machine {
+                prog,
+                ws: &mut ws,
+                mode: Mode::Op,
+            };
+            rk4.step_with_k1(&mut m, t, &mut y, $h, &f0)
+                .map_err(|e| eval_err(t, e))?;
+        }};
+    }
     let lti = match integrator {
         Integrator::Rk4 { dt } => prog.lti_rk4(dt),
         Integrator::Dopri5 { .. } => None,
@@ -460,13 +479,7 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
                             y.copy_from_slice(&from[..n]);
                             prog.derivs_at(&mut ws, Mode::Op, &y, &mut f0)
                                 .map_err(|e| eval_err(t, e))?;
-                            let mut m = Machine {
-                                prog,
-                                ws: &mut ws,
-                                mode: Mode::Op,
-                            };
-                            rk4.step_with_k1(&mut m, t, &mut y, h, &f0)
-                                .map_err(|e| eval_err(t, e))?;
+                            rk4_step!(h);
                             prog.eval(&mut ws, &y).map_err(|e| eval_err(t + h, e))?;
                             to[..n].copy_from_slice(&y);
                             LtiBuffers::store_outputs(l, &ws, to);
@@ -520,12 +533,7 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
                                 slopes!();
                                 hermite(t0, t, &y0, &y, &f0, &f1, tsm.max(t0), &mut ys);
                             }
-                            prog.eval(&mut ws_s, &ys).map_err(|e| eval_err(tsm, e))?;
-                            time.push(tsm / ts);
-                            for (k, &s) in slots.iter().enumerate() {
-                                traces[k].push(ws_s.values[s as usize]);
-                            }
-                            next_sample += 1;
+                            push_sample!(tsm, &ys);
                         }
                         if grew {
                             let pos = &lb.pos;
@@ -600,13 +608,7 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
                                 prog.derivs_at(&mut ws, Mode::Op, &y, &mut f0)
                                     .map_err(|e| eval_err(t, e))?;
                             }
-                            let mut m = Machine {
-                                prog,
-                                ws: &mut ws,
-                                mode: Mode::Op,
-                            };
-                            rk4.step_with_k1(&mut m, t, &mut y, h, &f0)
-                                .map_err(|e| eval_err(t, e))?;
+                            rk4_step!(h);
                             t = if (limit - (t + h)).abs() < 1e-12 * limit.abs().max(1.0) {
                                 limit
                             } else {
@@ -668,12 +670,7 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
                         } else {
                             hermite(t0, t, &y0, &y, &f0, &f1, tsm.max(t0), &mut ys);
                         }
-                        prog.eval(&mut ws_s, &ys).map_err(|e| eval_err(tsm, e))?;
-                        time.push(tsm / ts);
-                        for (k, &s) in slots.iter().enumerate() {
-                            traces[k].push(ws_s.values[s as usize]);
-                        }
-                        next_sample += 1;
+                        push_sample!(tsm, &ys);
                     }
                     let latched = watch.observe(&ws.values, t0, t, false);
                     if latched && opts.halt_on_overload {

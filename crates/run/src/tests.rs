@@ -577,34 +577,14 @@ fn matrix_path_stops_on_a_non_finite_state() {
 fn matrix_rk4_equals_stagewise_rk4() {
     // A linear time-invariant patch takes the matrix form of RK4; the same patch
     // with an (unused) multiplier is not linear and takes the four stages. The
-    // two must agree to rounding, noise included.
+    // two must agree to rounding, noise (held one step) included.
     let body = "elements:\n  - {id: W, kind: noise, intensity: 0.02, seed: 3}\n  - {id: A, kind: integrator, ic: 0.5, inputs: [{from: B}, {from: PD}, {from: W}]}\n  - {id: PD, kind: pot, setting: 0.3, input: A}\n  - {id: B, kind: integrator, inputs: [{from: C, gain: 4}]}\n  - {id: C, kind: inverter, inputs: [{from: A}]}\n  - {id: S, kind: summer, inputs: [{from: A}, {from: B, gain: 4}]}\nrun: {noise_clock: 0.01}\n";
-    let with_mul = body.replace("run:", "  - {id: R, kind: reference, value: 1}\n  - {id: M, kind: multiplier, inputs: [{from: R}, {from: R}]}\nrun:");
-    let (n1, p1) = build(body);
-    let (n2, p2) = build(&with_mul);
-    assert!(p1.lti_rk4(0.01).is_some() && p2.lti_rk4(0.01).is_none());
+    let ((n1, p1), (n2, p2)) = both_paths(body);
     let opts = RunOptions {
         sample: Some(0.05),
         ..all(Integrator::Rk4 { dt: 0.01 }, 7.0)
     };
     let a = run(&n1, &p1, &opts).unwrap();
     let b = run(&n2, &p2, &opts).unwrap();
-    assert_eq!(a.time, b.time);
-    for name in ["A", "B", "C", "S", "PD"] {
-        for (x, y) in a.trace(name).unwrap().iter().zip(b.trace(name).unwrap()) {
-            assert!(
-                (x - y).abs() <= 1e-12 * x.abs().max(1.0),
-                "{name}: {x} vs {y} (tol 1e-12)"
-            );
-        }
-    }
-    for (pa, pb) in a.peaks.iter().zip(&b.peaks) {
-        assert!(
-            (pa.peak - pb.peak).abs() <= 1e-12,
-            "{}: peak {} vs {}",
-            pa.element,
-            pa.peak,
-            pb.peak
-        );
-    }
+    assert_same_run(&a, &b, &["A", "B", "C", "S", "PD"]);
 }
