@@ -12,6 +12,7 @@ mod draw;
 mod pots;
 mod run;
 mod scale;
+mod spice;
 mod stats;
 mod sweep;
 
@@ -41,6 +42,7 @@ enum Command {
     Draw(draw::DrawArgs),
     Stats(stats::StatsArgs),
     Sweep(sweep::SweepArgs),
+    Spice(spice::SpiceArgs),
 }
 
 fn main() -> ExitCode {
@@ -61,6 +63,7 @@ fn main() -> ExitCode {
         Command::Draw(a) => draw::main(a),
         Command::Stats(a) => stats::main(a),
         Command::Sweep(a) => sweep::main(a),
+        Command::Spice(a) => spice::main(a),
     };
     match result {
         Ok(code) => code,

@@ -218,7 +218,7 @@ fn resolve_method(a: &RunArgs, net: &Netlist) -> anyhow::Result<Integrator> {
     })
 }
 
-fn amplifier_slots(net: &Netlist) -> Vec<u32> {
+pub fn amplifier_slots(net: &Netlist) -> Vec<u32> {
     net.ids()
         .filter(|&id| net.element(id).kind.is_amplifier())
         .map(|id| id.0)

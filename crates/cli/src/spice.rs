@@ -1,0 +1,273 @@
+//! `anacomp spice`: a patch as the machine's circuit for ngspice, and, when
+//! ngspice is installed, the circuit simulated and its traces compared with
+//! anacomp's own run — an independent check at the level of resistors,
+//! capacitors and amplifiers.
+
+use std::path::PathBuf;
+use std::process::{Command, ExitCode};
+
+use anacomp_netlist::{ElementId, ElementKind, Mode, ModeSegment};
+use anacomp_run::{Integrator, Record, RunOptions};
+use anacomp_spice::{deck, read_data, DeckOptions};
+use anyhow::Context;
+use clap::Args;
+
+use crate::common::{self, InputError};
+
+/// Write a patch as a SPICE circuit; with --run, simulate it in ngspice and compare.
+#[derive(Args)]
+#[command(
+    after_help = "Examples:\n  anacomp spice patchboards/er1193-fig1.yaml --out out\n  anacomp spice patchboards/er1193-fig1.yaml --out out --run\n\nWrites DIR/<patch>.cir: every amplifier an inverting op-amp with input resistors\nR0/gain and a feedback resistor R0 or capacitor 1 s/R0, pots as ideal dividers.\nThe deck covers the first OP segment, started from the patch's ICs. With --run and\nngspice on the PATH it runs `ngspice -b`, writes DIR/spice-traces.csv and prints how\nfar the circuit's traces are from anacomp's (dopri5, rtol 1e-10); without ngspice\nit says so and leaves the deck."
+)]
+pub struct SpiceArgs {
+    /// The patch file (YAML).
+    pub patch: PathBuf,
+    /// Output directory.
+    #[arg(long, short, default_value = "out")]
+    pub out: PathBuf,
+    /// Simulate this many problem seconds of OP (default: the first OP segment).
+    #[arg(long)]
+    pub until: Option<f64>,
+    /// Run the deck in ngspice and compare with anacomp.
+    #[arg(long)]
+    pub run: bool,
+    /// Feedback resistor R0, ohms (inputs are R0/gain; C0 = 1 s/R0).
+    #[arg(long, default_value_t = 1e6)]
+    pub r0: f64,
+    /// Open-loop gain of the operational amplifiers.
+    #[arg(long, default_value_t = 1e8)]
+    pub open_loop_gain: f64,
+    /// The simulator's largest step, machine seconds (default: a twentieth of the sampling interval).
+    #[arg(long)]
+    pub max_step: Option<f64>,
+}
+
+pub fn main(a: SpiceArgs) -> anyhow::Result<ExitCode> {
+    let l = common::load(&a.patch, false)?;
+    common::print_warnings(&l);
+    let prog = common::compile(&l)?;
+    let net = &l.net;
+    let cfg = &net.run;
+    // The first OP segment, after any IC segments before it.
+    let mut first_op = None;
+    let mut later = false;
+    for m in &cfg.modes {
+        match (m.mode, first_op) {
+            (Mode::Op, None) => first_op = Some(m.duration),
+            (Mode::Ic, None) => {}
+            (_, None) => {
+                return Err(InputError(format!(
+                    "error: {} starts with {} before any OP segment; the deck starts in OP from the ICs",
+                    a.patch.display(),
+                    m.mode.name()
+                ))
+                .into())
+            }
+            (_, Some(_)) => later = true,
+        }
+    }
+    let t_stop = match (a.until, first_op) {
+        (Some(u), _) if !(u > 0.0 && u.is_finite()) => {
+            return Err(
+                InputError(format!("error: --until must be a positive time, got {u}")).into(),
+            )
+        }
+        (Some(u), _) => u * cfg.time_scale,
+        (None, Some(d)) => d,
+        (None, None) => {
+            return Err(InputError(format!(
+                "error: {} has no OP segment to simulate (give --until)",
+                a.patch.display()
+            ))
+            .into())
+        }
+    };
+    if later && a.until.is_none() {
+        eprintln!(
+            "note: the deck covers the first OP segment ({} s); the patch's later segments are not in it",
+            t_stop / cfg.time_scale
+        );
+    }
+    let step = cfg.sample;
+    let max_step = a.max_step.unwrap_or(step / 20.0);
+
+    // The ICs as IC mode leaves them, and each noise generator's held values.
+    let mut ws = prog.new_workspace();
+    prog.set_noise(&mut ws, 0, cfg.noise_clock);
+    let mut y = vec![0.0; prog.n_states()];
+    prog.initial_state(&mut ws, &mut y)
+        .with_context(|| format!("setting the ICs of {}", a.patch.display()))?;
+    let mut initial = vec![0.0; net.elements.len()];
+    for (k, s) in prog.state_slots().enumerate() {
+        initial[s as usize] = y[k];
+    }
+    let noise_ids: Vec<ElementId> = net
+        .ids()
+        .filter(|&id| matches!(net.element(id).kind, ElementKind::Noise { .. }))
+        .collect();
+    let ticks = (t_stop / cfg.noise_clock).ceil() as u64 + 1;
+    let mut noise: Vec<(ElementId, Vec<f64>)> = noise_ids
+        .iter()
+        .map(|&id| (id, Vec::with_capacity(ticks as usize)))
+        .collect();
+    for tick in 0..ticks {
+        prog.set_noise(&mut ws, tick, cfg.noise_clock);
+        for (id, v) in noise.iter_mut() {
+            v.push(ws.values[id.index()]);
+        }
+    }
+    let save: Vec<ElementId> = if net.channels.is_empty() {
+        crate::run::amplifier_slots(net)
+            .into_iter()
+            .map(ElementId)
+            .collect()
+    } else {
+        net.channels.iter().map(|c| c.signal).collect()
+    };
+    let stem = a
+        .patch
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("patch")
+        .to_string();
+    let data_file = format!("{stem}.data");
+    let d = deck(
+        net,
+        &DeckOptions {
+            r0: a.r0,
+            open_loop_gain: a.open_loop_gain,
+            t_stop,
+            step,
+            max_step,
+            initial,
+            noise,
+            noise_clock: cfg.noise_clock,
+            save: save.clone(),
+            data_file: data_file.clone(),
+        },
+    )
+    .map_err(|e| InputError(format!("error: {e}")))?;
+    std::fs::create_dir_all(&a.out)
+        .with_context(|| format!("cannot create output directory {}", a.out.display()))?;
+    let cir = a.out.join(format!("{stem}.cir"));
+    anacomp_recorder::write_atomic(&cir, d.text.as_bytes())?;
+    println!("wrote {}", cir.display());
+    if !a.run {
+        return Ok(ExitCode::SUCCESS);
+    }
+
+    let data_path = a.out.join(&data_file);
+    let _ = std::fs::remove_file(&data_path);
+    let output = match Command::new("ngspice")
+        .arg("-b")
+        .arg(format!("{stem}.cir"))
+        .current_dir(&a.out)
+        .output()
+    {
+        Ok(o) => o,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            eprintln!(
+                "ngspice is not installed, so the circuit was not simulated; the deck is {} \
+                 (install ngspice, e.g. `apt install ngspice`, and run `anacomp spice … --run` again, \
+                 or `ngspice -b {stem}.cir` in {})",
+                cir.display(),
+                a.out.display()
+            );
+            return Ok(ExitCode::SUCCESS);
+        }
+        Err(e) => return Err(e).context("starting ngspice"),
+    };
+    let data = std::fs::read_to_string(&data_path).map_err(|_| {
+        anyhow::anyhow!(
+            "ngspice wrote no data ({}); its output:\n{}{}",
+            data_path.display(),
+            String::from_utf8_lossy(&output.stdout),
+            String::from_utf8_lossy(&output.stderr)
+        )
+    })?;
+    let (t_sp, rows) = read_data(&data, save.len())
+        .map_err(|e| anyhow::anyhow!("{}: {e}", data_path.display()))?;
+    let vref = net.machine.reference_volts;
+
+    // anacomp's own run of the same segment, accurate enough that the
+    // difference is the circuit's.
+    let mut one = net.clone();
+    one.run.modes = vec![ModeSegment {
+        mode: Mode::Op,
+        duration: t_stop,
+    }];
+    let run = anacomp_run::run(
+        &one,
+        &prog,
+        &RunOptions {
+            integrator: Some(Integrator::Dopri5 {
+                rtol: 1e-10,
+                atol: 1e-12,
+            }),
+            until: None,
+            sample: None,
+            halt_on_overload: false,
+            record: Record::Slots(save.iter().map(|s| s.0).collect()),
+        },
+    )
+    .with_context(|| format!("running {}", a.patch.display()))?;
+    let n = run.time.len().min(t_sp.len());
+    for (i, (&ta, &ts)) in run.time.iter().zip(&t_sp).enumerate() {
+        let tm = ta * cfg.time_scale;
+        if (tm - ts).abs() > 1e-6 * step {
+            anyhow::bail!(
+                "ngspice's sample {i} is at {ts} s, anacomp's at {tm} s: the two grids differ"
+            );
+        }
+    }
+
+    // The circuit's traces in physical units, like traces.csv.
+    let labels: Vec<(String, f64)> = save
+        .iter()
+        .map(|&id| match net.channels.iter().find(|c| c.signal == id) {
+            Some(c) => (c.label.clone(), c.max),
+            None => (net.name(id).to_string(), 1.0),
+        })
+        .collect();
+    let cols: Vec<Vec<f64>> = (0..save.len())
+        .map(|j| rows.iter().map(|r| r[j] / vref * labels[j].1).collect())
+        .collect();
+    let t_problem: Vec<f64> = t_sp.iter().map(|t| t / cfg.time_scale).collect();
+    let csv = a.out.join("spice-traces.csv");
+    let named: Vec<(&str, &[f64])> = labels
+        .iter()
+        .zip(&cols)
+        .map(|((l, _), c)| (l.as_str(), c.as_slice()))
+        .collect();
+    anacomp_recorder::write_csv(&csv, "t", &t_problem, &named)?;
+    println!("wrote {}", csv.display());
+
+    println!();
+    println!(
+        "circuit (ngspice, R0 {} ohm, op-amp gain {:e}) against anacomp (dopri5, rtol 1e-10), {} samples over {} s:",
+        a.r0,
+        a.open_loop_gain,
+        n,
+        t_stop / cfg.time_scale
+    );
+    println!(
+        "  {:<12} {:>10} {:>12} {:>12}",
+        "signal", "peak MU", "max |Δ| MU", "Δ / peak"
+    );
+    for (j, &id) in save.iter().enumerate() {
+        let ours = run.trace(net.name(id)).expect("recorded");
+        let (mut peak, mut dev) = (0.0f64, 0.0f64);
+        for (row, &x) in rows.iter().zip(ours).take(n) {
+            peak = peak.max(x.abs());
+            dev = dev.max((row[j] / vref - x).abs());
+        }
+        println!(
+            "  {:<12} {:>10.4} {:>12.3e} {:>12.3e}",
+            net.name(id),
+            peak,
+            dev,
+            if peak > 0.0 { dev / peak } else { dev }
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}

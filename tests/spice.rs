@@ -1,0 +1,190 @@
+//! End-to-end tests of `anacomp spice`: the deck is always written; with
+//! ngspice on the PATH the circuit is simulated and must agree with
+//! anacomp's run; without it the command says so and keeps the deck.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn anacomp(args: &[&str], path_env: Option<&str>) -> Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_anacomp"));
+    c.args(args).current_dir(root());
+    if let Some(p) = path_env {
+        c.env("PATH", p);
+    }
+    c.output().expect("run anacomp")
+}
+
+fn text(o: &Output) -> String {
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
+fn have_ngspice() -> bool {
+    Command::new("ngspice")
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success())
+}
+
+/// The comparison table's rows: (signal, Δ / peak).
+fn deviations(s: &str) -> Vec<(String, f64)> {
+    s.lines()
+        .skip_while(|l| !l.contains("Δ / peak"))
+        .skip(1)
+        .filter_map(|l| {
+            let f: Vec<&str> = l.split_whitespace().collect();
+            (f.len() == 4).then(|| (f[0].to_string(), f[3].parse().unwrap()))
+        })
+        .collect()
+}
+
+#[test]
+fn the_deck_is_written_without_running_it() {
+    let out = tempfile::tempdir().unwrap();
+    let o = anacomp(
+        &[
+            "spice",
+            "patchboards/er1193-fig1.yaml",
+            "--out",
+            out.path().to_str().unwrap(),
+        ],
+        None,
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    let deck = std::fs::read_to_string(out.path().join("er1193-fig1.cir")).unwrap();
+    assert!(deck.contains(".tran 1e-2 1e1 0 5e-4 uic"), "{deck}");
+    assert!(deck.lines().filter(|l| l.starts_with('E')).count() > 20);
+    assert!(!out.path().join("spice-traces.csv").exists());
+}
+
+#[test]
+fn without_ngspice_the_command_says_so_and_keeps_the_deck() {
+    let out = tempfile::tempdir().unwrap();
+    let o = anacomp(
+        &[
+            "spice",
+            "patchboards/damped-oscillator.yaml",
+            "--out",
+            out.path().to_str().unwrap(),
+            "--run",
+        ],
+        Some(""),
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    let s = text(&o);
+    assert!(s.contains("ngspice is not installed"), "{s}");
+    assert!(out.path().join("damped-oscillator.cir").exists());
+}
+
+#[test]
+fn bad_spice_options_are_usage_errors() {
+    let o = anacomp(
+        &["spice", "patchboards/er1193-fig1.yaml", "--until", "0"],
+        None,
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("--until must be a positive time"));
+    let o = anacomp(
+        &["spice", "patchboards/er1193-fig1.yaml", "--r0", "0"],
+        None,
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("r0 must be positive"), "{}", text(&o));
+}
+
+#[test]
+fn the_circuit_in_ngspice_agrees_with_anacomp() {
+    if !have_ngspice() {
+        // Checked above without it; this half needs the simulator.
+        eprintln!("ngspice is not on the PATH: the circuit comparison is not run");
+        return;
+    }
+    // Figure 1 (linear, with its algebraic loop) at the default step, and
+    // Figure 16 (multipliers, the mean-square circuit) at a finer one.
+    // Measured: worst 1.3e-6 and 2.0e-6 of each trace's peak; the residual is
+    // the simulator's step (it falls as --max-step does) and the op-amps'
+    // finite gain (1e8).
+    for (patch, extra, tol) in [
+        ("patchboards/er1193-fig1.yaml", vec![], 1e-5),
+        (
+            "patchboards/er1193-fig16.yaml",
+            vec!["--max-step", "1e-4"],
+            1e-5,
+        ),
+    ] {
+        let out = tempfile::tempdir().unwrap();
+        let mut args = vec![
+            "spice",
+            patch,
+            "--out",
+            out.path().to_str().unwrap(),
+            "--run",
+        ];
+        args.extend(extra);
+        let o = anacomp(&args, None);
+        assert!(o.status.success(), "{}", text(&o));
+        let s = text(&o);
+        let dev = deviations(&s);
+        assert!(dev.len() >= 5, "{s}");
+        for (name, d) in &dev {
+            assert!(
+                *d < tol,
+                "{patch}: {name} deviates {d:e} of its peak (tol {tol:e})\n{s}"
+            );
+        }
+        let csv = std::fs::read_to_string(out.path().join("spice-traces.csv")).unwrap();
+        assert_eq!(csv.lines().count(), 1002, "header and 1001 samples");
+    }
+    // Noise: anacomp's held sequence as a PWL source, a time base, a signal
+    // that reads the noise directly. Measured: worst 1.7e-6 of peak.
+    let dir = tempfile::tempdir().unwrap();
+    let patch = dir.path().join("noise.yaml");
+    std::fs::write(
+        &patch,
+        "title: noise through a lag\nmachine: { preset: er1193 }\nelements:\n  - {id: W, kind: noise, intensity: 0.02, seed: 4}\n  - {id: X, kind: integrator, inputs: [{from: W}, {from: P}]}\n  - {id: P, kind: pot, setting: 0.5, input: X}\n  - {id: S, kind: summer, inputs: [{from: X}, {from: W}]}\n  - {id: T, kind: timebase, rate: 0.1}\nrecorder:\n  channels:\n    - {signal: X, label: X, units: MU, max: 1}\n    - {signal: S, label: S, units: MU, max: 1}\n    - {signal: T, label: T, units: MU, max: 1}\nrun: {noise_clock: 0.01, sample: 0.01, modes: [{mode: op, duration: 5}]}\n",
+    )
+    .unwrap();
+    let o = anacomp(
+        &[
+            "spice",
+            patch.to_str().unwrap(),
+            "--out",
+            dir.path().to_str().unwrap(),
+            "--run",
+        ],
+        None,
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    let dev = deviations(&text(&o));
+    assert_eq!(dev.len(), 3, "{}", text(&o));
+    for (name, d) in &dev {
+        assert!(
+            *d < 1e-5,
+            "noise patch: {name} deviates {d:e} of its peak (tol 1e-5)"
+        );
+    }
+
+    // A finite open-loop gain shows: 1e4 leaves errors of order 1e-4.
+    let out = tempfile::tempdir().unwrap();
+    let o = anacomp(
+        &[
+            "spice",
+            "patchboards/er1193-fig1.yaml",
+            "--out",
+            out.path().to_str().unwrap(),
+            "--run",
+            "--open-loop-gain",
+            "1e4",
+        ],
+        None,
+    );
+    let worst = deviations(&text(&o)).iter().fold(0.0f64, |m, d| m.max(d.1));
+    assert!(worst > 1e-4, "gain 1e4 must show its error: {worst:e}");
+}
