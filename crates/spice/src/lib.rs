@@ -78,7 +78,8 @@ pub fn node(net: &Netlist, id: ElementId) -> String {
 /// A number as SPICE reads it: full precision, no unit suffix (a bare `m`
 /// would be milli, `meg` mega).
 fn num(x: f64) -> String {
-    format!("{x:e}")
+    // −0 (a negated zero IC) reads as plain 0.
+    format!("{:e}", if x == 0.0 { 0.0 } else { x })
 }
 
 /// One comment line (SPICE comments end at the line's end).
