@@ -64,6 +64,40 @@ fn the_deck_is_written_without_running_it() {
     assert!(!out.path().join("spice-traces.csv").exists());
 }
 
+/// The deck of the shipped damped oscillator, line for line, against
+/// `tests/spice-golden/damped-oscillator.cir` (regenerate with
+/// `ANACOMP_BLESS=1 cargo test --test spice`).
+#[test]
+fn the_deck_matches_its_golden_file() {
+    let out = tempfile::tempdir().unwrap();
+    let o = anacomp(
+        &[
+            "spice",
+            "patchboards/damped-oscillator.yaml",
+            "--out",
+            out.path().to_str().unwrap(),
+        ],
+        None,
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    let got = std::fs::read_to_string(out.path().join("damped-oscillator.cir")).unwrap();
+    let golden = root().join("tests/spice-golden/damped-oscillator.cir");
+    if std::env::var_os("ANACOMP_BLESS").is_some() {
+        std::fs::create_dir_all(golden.parent().unwrap()).unwrap();
+        std::fs::write(&golden, &got).unwrap();
+    }
+    let want = std::fs::read_to_string(&golden).unwrap_or_else(|_| {
+        panic!(
+            "no golden file {}; run with ANACOMP_BLESS=1",
+            golden.display()
+        )
+    });
+    assert_eq!(
+        got, want,
+        "the deck changed; if on purpose, rerun with ANACOMP_BLESS=1"
+    );
+}
+
 #[test]
 fn without_ngspice_the_command_says_so_and_keeps_the_deck() {
     let out = tempfile::tempdir().unwrap();
