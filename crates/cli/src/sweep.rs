@@ -21,7 +21,7 @@ use crate::stats::NoiseQuery;
 /// Re-run `stats` over a grid of parameters.
 #[derive(Args)]
 #[command(
-    after_help = "Examples:\n  anacomp sweep patchboards/er1193-fig16.yaml --input I --intensity 3.141592653589793 --output BM --output Yd --vary g2=0.016:0.043:6 --png g2.png --csv g2.csv\n  anacomp sweep patchboards/er1193-fig16.yaml --input I --intensity 3.141592653589793 --output BM --vary g2=0.016,0.023,0.031,0.039,0.043 --vary a0=0.3,0.48,0.7 --png g2-a0.png\n  anacomp sweep patch.yaml --input U --output X --vary P1=0.2:0.8:7 --csv p1.csv\n\nA NAME that is a coefficient of the coefficient sheet (g2, a0, a1, …) is set through the\nforward scaling pass, which resets every pot that uses it (matched by pot number). A NAME\nthat is a pot id (e.g. P23) sets that pot's dial directly. The first --vary is the X axis;\na second one gives one curve per value (one sheet per output)."
+    after_help = "Examples:\n  anacomp sweep patchboards/er1193-fig16.yaml --input I --intensity 3.141592653589793 --output BM --output Yd --vary g2=0.016:0.043:6 --png g2.png --csv g2.csv\n  anacomp sweep patchboards/er1193-fig16.yaml --input I --intensity 3.141592653589793 --output BM --vary g2=0.016,0.023,0.031,0.039,0.043 --vary a0=0.3,0.48,0.7 --png g2-a0.png\n  anacomp sweep patch.yaml --input U --output X --vary P1=0.2:0.8:7 --csv p1.csv\n\nA NAME that is a coefficient of the coefficient sheet (g2, a0, a1, …) is set through the\nforward scaling pass, which resets every pot that uses it (matched by pot number) and\nleaves the patch's other pots as they are. A NAME\nthat is a pot id (e.g. P23) sets that pot's dial directly. The first --vary is the X axis;\na second one gives one curve per value (one sheet per output)."
 )]
 pub struct SweepArgs {
     /// The patch file (YAML).
@@ -157,7 +157,21 @@ pub fn main(a: SweepArgs) -> anyhow::Result<ExitCode> {
                 )));
             }
         }
-        Some((sheet, max, coeffs))
+        // Only the pots whose coefficient uses a varied name are re-set; the
+        // rest keep the patch's dials (an operator's corrections, a rewired
+        // pot such as X_A < 0) rather than the sheet's.
+        let varied: Vec<&str> = axes
+            .iter()
+            .zip(&knobs)
+            .filter(|(_, k)| matches!(k, Knob::Coefficient))
+            .map(|(ax, _)| ax.name.as_str())
+            .collect();
+        let uses: std::collections::BTreeSet<u32> = sheet
+            .defined()
+            .filter(|(_, e)| e.coefficient.symbols().any(|s| varied.contains(&s)))
+            .map(|(p, _)| p.number)
+            .collect();
+        Some((sheet, max, coeffs, uses))
     } else {
         None
     };
@@ -171,7 +185,7 @@ pub fn main(a: SweepArgs) -> anyhow::Result<ExitCode> {
     };
     let point = |vals: &Vec<f64>| -> anyhow::Result<Vec<Row>> {
         let mut file: PatchFile = base.clone();
-        if let Some((sheet, max, coeffs)) = &sheets {
+        if let Some((sheet, max, coeffs, uses)) = &sheets {
             let mut c = coeffs.clone();
             let mut any = false;
             for ((ax, k), v) in axes.iter().zip(&knobs).zip(vals) {
@@ -181,7 +195,9 @@ pub fn main(a: SweepArgs) -> anyhow::Result<ExitCode> {
                 }
             }
             if any {
-                let res = forward(sheet, &c, max, &GainRule::er1193())?;
+                let mut res = forward(sheet, &c, max, &GainRule::er1193())?;
+                res.settings.retain(|p| uses.contains(&p.number));
+                res.unsettable.retain(|p| uses.contains(&p.number));
                 if let Some(u) = res.unsettable.first() {
                     anyhow::bail!(
                         "at {vals:?} pot {} cannot be set (needs gain {:.1})",
