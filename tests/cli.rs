@@ -596,3 +596,57 @@ fn forward_pass_on_a_patch_uses_the_patch_max_values() {
         pot(23)
     );
 }
+
+#[test]
+fn sweeping_a_coefficient_resets_only_the_pots_that_use_it() {
+    // The X_A = −5 m patch rewires pot 29 (fed from −φ̈, 0.2704). Varying g2
+    // through the sheet must leave it so: --vary g2 = 0.039 is then the same
+    // as dialling pot 23 = 13.2 × 0.039 by hand, and differs from Figure 16.
+    let dir = tempfile::tempdir().unwrap();
+    let three_sigma = |patch: &str, vary: &str, name: &str| -> Vec<f64> {
+        let csv = dir.path().join(name);
+        let o = anacomp(&[
+            "sweep",
+            patch,
+            "--input",
+            "I",
+            "--output",
+            "BM",
+            "--output",
+            "Yd",
+            "--t2",
+            "10",
+            "--intensity",
+            "3.141592653589793",
+            "--vary",
+            vary,
+            "--csv",
+            csv.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", text(&o));
+        std::fs::read_to_string(csv)
+            .unwrap()
+            .lines()
+            .skip(1)
+            .map(|l| l.rsplit(',').next().unwrap().parse().unwrap())
+            .collect()
+    };
+    let xa = "patchboards/er1193-fig16-XA-5.yaml";
+    let by_sheet = three_sigma(xa, "g2=0.039", "a.csv");
+    let by_dial = three_sigma(xa, "P23=0.5148", "b.csv");
+    let nominal = three_sigma("patchboards/er1193-fig16.yaml", "P23=0.5148", "c.csv");
+    // The sheet's 1/m2 is not exactly 1056: the two pot 23 settings differ by 1e-7.
+    for (s, d) in by_sheet.iter().zip(&by_dial) {
+        assert!(
+            (s - d).abs() <= 1e-6 * d,
+            "sheet {s} vs dial {d} (tol 1e-6)"
+        );
+    }
+    // X_A = −5 m raises 3σ BM by 3.6 % at g2 = .039 (1.1154e6 against 1.0767e6).
+    assert!(
+        (by_sheet[0] / nominal[0] - 1.036).abs() < 2e-3,
+        "{} / {}",
+        by_sheet[0],
+        nominal[0]
+    );
+}

@@ -27,6 +27,7 @@ use nalgebra::Complex;
 
 const FIG16: &str = "patchboards/er1193-fig16.yaml";
 const FIG16_L1000: &str = "patchboards/er1193-fig16-L1000.yaml";
+const FIG16_XA_NEG: &str = "patchboards/er1193-fig16-XA-5.yaml";
 
 /// The report's white noise: one-sided density G_ii = 1, i.e. two-sided
 /// intensity q = π (docs/spectra.md).
@@ -597,23 +598,41 @@ fn make_figures() {
     // Pot 29 = ω_A² X_A (φ̈_m/Ä_1m) on ×1 with Figure 16's Ä_1m = 500 and
     // ω_A² = 2704: X_A = setting × 500/(2704 × 0.01) = 18.49 × setting.
     // Set directly (pot id): the sheet's forward pass would use Ä_1m = 400.
-    let cases: Vec<(String, Vec<(&str, f64)>)> = vec![
-        ("nominal (1 mode, X_A = 0)".into(), vec![]),
+    // X_A < 0 needs pot 29 fed from −φ̈: the patch with that inverter.
+    let xa_neg = load(FIG16_XA_NEG);
+    // (label, patch, pots set by id)
+    type Case<'a> = (String, &'a Netlist, Vec<(&'a str, f64)>);
+    let cases: Vec<Case> = vec![
+        ("nominal (1 mode, X_A = 0)".into(), &base, vec![]),
         (
             "no bending (P43 = P44 = 0)".into(),
+            &base,
             vec![("P43", 0.0), ("P44", 0.0)],
         ),
-        ("X_A = 5 m (P29 = 0.2704)".into(), vec![("P29", 0.2704)]),
-        ("X_A = 10 m (P29 = 0.5408)".into(), vec![("P29", 0.5408)]),
+        (
+            "X_A = 5 m (P29 = 0.2704)".into(),
+            &base,
+            vec![("P29", 0.2704)],
+        ),
+        (
+            "X_A = 10 m (P29 = 0.5408)".into(),
+            &base,
+            vec![("P29", 0.5408)],
+        ),
+        (
+            "X_A = -5 m (P29 = 0.2704 from -phidd)".into(),
+            &xa_neg,
+            vec![],
+        ),
     ];
     let mut bm_curves = Vec::new();
     let mut yd_curves = Vec::new();
     let mut rows = Vec::new();
-    for (ci, (label, pots)) in cases.iter().enumerate() {
+    for (ci, (label, net0, pots)) in cases.iter().enumerate() {
         let mut bm = Vec::new();
         let mut yd = Vec::new();
         for g2 in g2s {
-            let mut net = base.clone();
+            let mut net = (*net0).clone();
             set_pot(&mut net, "P23", p23_for(g2));
             for (p, v) in pots {
                 set_pot(&mut net, p, *v);
@@ -628,7 +647,7 @@ fn make_figures() {
     }
     write_csv(
         "docs/figures/fig12-bending-xa.csv",
-        "case(0=nominal;1=no_bending;2=XA_5;3=XA_10),g2,3sigma_BM_Nm,3sigma_Yd_mps",
+        "case(0=nominal;1=no_bending;2=XA_5;3=XA_10;4=XA_minus_5),g2,3sigma_BM_Nm,3sigma_Yd_mps",
         &rows,
     );
     xy(
