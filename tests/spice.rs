@@ -45,20 +45,22 @@ fn deviations(s: &str) -> Vec<(String, f64)> {
         .collect()
 }
 
-#[test]
-fn the_deck_is_written_without_running_it() {
+/// `anacomp spice PATCH` (no run) into a new directory: the directory and the deck.
+fn deck_of(patch: &str) -> (tempfile::TempDir, String) {
     let out = tempfile::tempdir().unwrap();
     let o = anacomp(
-        &[
-            "spice",
-            "patchboards/er1193-fig1.yaml",
-            "--out",
-            out.path().to_str().unwrap(),
-        ],
+        &["spice", patch, "--out", out.path().to_str().unwrap()],
         None,
     );
     assert!(o.status.success(), "{}", text(&o));
-    let deck = std::fs::read_to_string(out.path().join("er1193-fig1.cir")).unwrap();
+    let stem = Path::new(patch).file_stem().unwrap().to_str().unwrap();
+    let deck = std::fs::read_to_string(out.path().join(format!("{stem}.cir"))).unwrap();
+    (out, deck)
+}
+
+#[test]
+fn the_deck_is_written_without_running_it() {
+    let (out, deck) = deck_of("patchboards/er1193-fig1.yaml");
     assert!(deck.contains(".tran 1e-2 1e1 0 5e-4 uic"), "{deck}");
     assert!(deck.lines().filter(|l| l.starts_with('E')).count() > 20);
     assert!(!out.path().join("spice-traces.csv").exists());
@@ -69,18 +71,7 @@ fn the_deck_is_written_without_running_it() {
 /// `ANACOMP_BLESS=1 cargo test --test spice`).
 #[test]
 fn the_deck_matches_its_golden_file() {
-    let out = tempfile::tempdir().unwrap();
-    let o = anacomp(
-        &[
-            "spice",
-            "patchboards/damped-oscillator.yaml",
-            "--out",
-            out.path().to_str().unwrap(),
-        ],
-        None,
-    );
-    assert!(o.status.success(), "{}", text(&o));
-    let got = std::fs::read_to_string(out.path().join("damped-oscillator.cir")).unwrap();
+    let (_out, got) = deck_of("patchboards/damped-oscillator.yaml");
     let golden = root().join("tests/spice-golden/damped-oscillator.cir");
     if std::env::var_os("ANACOMP_BLESS").is_some() {
         std::fs::create_dir_all(golden.parent().unwrap()).unwrap();
