@@ -514,59 +514,63 @@ fn redraw_sweeps() {
 fn make_figures() {
     let base = load(FIG16);
     let g2s = [0.016, 0.023, 0.031, 0.039, 0.043];
-    // Figures 6 and 7.
-    for (fig, out, yl) in [
-        ("fig06-bm-weighting", "BM", "W*_BM (N·m per unit impulse)"),
-        ("fig07-yd-weighting", "Yd", "W*_Yd (m/s per unit impulse)"),
-    ] {
-        let mut curves = Vec::new();
-        let mut rows: Vec<Vec<f64>> = Vec::new();
-        for g2 in g2s {
-            let mut net = base.clone();
-            set_pot(&mut net, "P23", p23_for(g2));
-            let w = weighting(&net, out, 10.0);
-            if rows.is_empty() {
-                rows = w.iter().map(|p| vec![p.0]).collect();
+    // Figures 6 and 7: at the pot table's X_A = 0, and at the captions' X_A = −5 m.
+    let xa_neg = load(FIG16_XA_NEG);
+    for (net0, suffix, xa) in [(&base, "", ""), (&xa_neg, "-xa-5", ", X_A = -5 m")] {
+        for (fig, out, yl) in [
+            ("fig06-bm-weighting", "BM", "W*_BM (N·m per unit impulse)"),
+            ("fig07-yd-weighting", "Yd", "W*_Yd (m/s per unit impulse)"),
+        ] {
+            let fig = format!("{fig}{suffix}");
+            let mut curves = Vec::new();
+            let mut rows: Vec<Vec<f64>> = Vec::new();
+            for g2 in g2s {
+                let mut net = (*net0).clone();
+                set_pot(&mut net, "P23", p23_for(g2));
+                let w = weighting(&net, out, 10.0);
+                if rows.is_empty() {
+                    rows = w.iter().map(|p| vec![p.0]).collect();
+                }
+                for (r, p) in rows.iter_mut().zip(&w) {
+                    r.push(p.1);
+                }
+                curves.push((format!("g2 = {g2}"), w));
             }
-            for (r, p) in rows.iter_mut().zip(&w) {
-                r.push(p.1);
-            }
-            curves.push((format!("g2 = {g2}"), w));
-        }
-        write_csv(
-            &format!("docs/figures/{fig}.csv"),
-            "tau_s,g2_0.016,g2_0.023,g2_0.031,g2_0.039,g2_0.043",
-            &rows,
-        );
-        let title = format!(
-            "ER-1193 Fig. {}: {out} weighting function vs g2 (L = 304)",
-            &fig[3..5]
-        );
-        xy(
-            &format!("docs/figures/{fig}.png"),
-            &title,
-            "tau (s)",
-            yl,
-            &curves,
-        );
-        if out == "BM" {
-            // The first 2 s, where the curves differ.
-            let zoom: Vec<(String, Vec<(f64, f64)>)> = curves
-                .iter()
-                .map(|(l, p)| {
-                    (
-                        l.clone(),
-                        p.iter().copied().filter(|q| q.0 <= 2.0).collect(),
-                    )
-                })
-                .collect();
+            write_csv(
+                &format!("docs/figures/{fig}.csv"),
+                "tau_s,g2_0.016,g2_0.023,g2_0.031,g2_0.039,g2_0.043",
+                &rows,
+            );
+            let title = format!(
+                "ER-1193 Fig. {}: {out} weighting function vs g2 (L = 304{xa})",
+                &fig[3..5]
+            );
             xy(
-                &format!("docs/figures/{fig}-0-2s.png"),
-                &format!("{title}, first 2 s"),
+                &format!("docs/figures/{fig}.png"),
+                &title,
                 "tau (s)",
                 yl,
-                &zoom,
+                &curves,
             );
+            if out == "BM" {
+                // The first 2 s, where the curves differ.
+                let zoom: Vec<(String, Vec<(f64, f64)>)> = curves
+                    .iter()
+                    .map(|(l, p)| {
+                        (
+                            l.clone(),
+                            p.iter().copied().filter(|q| q.0 <= 2.0).collect(),
+                        )
+                    })
+                    .collect();
+                xy(
+                    &format!("docs/figures/{fig}-0-2s.png"),
+                    &format!("{title}, first 2 s"),
+                    "tau (s)",
+                    yl,
+                    &zoom,
+                );
+            }
         }
     }
     // Figures 8, 9 overlay: L = 304 against L = 1000 for BM and Ẏ.
@@ -598,8 +602,7 @@ fn make_figures() {
     // Pot 29 = ω_A² X_A (φ̈_m/Ä_1m) on ×1 with Figure 16's Ä_1m = 500 and
     // ω_A² = 2704: X_A = setting × 500/(2704 × 0.01) = 18.49 × setting.
     // Set directly (pot id): the sheet's forward pass would use Ä_1m = 400.
-    // X_A < 0 needs pot 29 fed from −φ̈: the patch with that inverter.
-    let xa_neg = load(FIG16_XA_NEG);
+    // X_A < 0 needs pot 29 fed from −φ̈: the patch with that inverter (xa_neg).
     // (label, patch, pots set by id)
     type Case<'a> = (String, &'a Netlist, Vec<(&'a str, f64)>);
     let cases: Vec<Case> = vec![
