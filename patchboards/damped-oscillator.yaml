@@ -60,6 +60,9 @@ recorder:
   channels:
     - { signal: A2, label: "x", units: "m", max: 1.0, per_division: 0.2 }
     - { signal: A1, label: "x'", units: "m/s", max: 2.0, per_division: 0.4 }
+  plotters:
+    # The phase portrait on the X-Y plotter: x' against x, spiralling in.
+    - { x: A2, y: A1, name: phase, title: "Damped oscillator: phase portrait" }
 run:
   method: rk4
   dt: 0.001

@@ -65,14 +65,18 @@ fn run_writes_csv_and_png_and_a_summary() {
     );
     let png = std::fs::read(out.path().join("traces.png")).unwrap();
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    // The patch's X-Y plotter (x' against x) is its own sheet.
+    let xy = std::fs::read(out.path().join("phase.png")).unwrap();
+    assert_eq!(&xy[..8], b"\x89PNG\r\n\x1a\n");
+    assert!(s.contains("phase.png"), "{s}");
     let leftovers: Vec<_> = std::fs::read_dir(out.path())
         .unwrap()
         .map(|e| e.unwrap().file_name())
         .collect();
     assert_eq!(
         leftovers.len(),
-        2,
-        "only the two outputs, no temporary files: {leftovers:?}"
+        3,
+        "only the three outputs, no temporary files: {leftovers:?}"
     );
 }
 

@@ -901,7 +901,10 @@ pub fn adjoint(net: &Netlist, req: &Request) -> Result<Adjoint, AdjointError> {
         notes: Some(notes),
         machine: Sp::new(original_machine),
         elements: Sp::new(elements),
-        recorder: Some(RecorderSpec { channels }),
+        recorder: Some(RecorderSpec {
+            channels,
+            plotters: Vec::new(),
+        }),
         run: Some(Sp::new(run)),
     };
     Ok(Adjoint {

@@ -54,8 +54,13 @@ pub fn main(a: CheckArgs) -> anyhow::Result<ExitCode> {
             (c > 0).then(|| format!("{c} {k}{}", if c == 1 { "" } else { "s" }))
         })
         .collect();
+    let plotters = match n.plotters.len() {
+        0 => String::new(),
+        1 => ", 1 X-Y plotter".to_string(),
+        k => format!(", {k} X-Y plotters"),
+    };
     println!(
-        "{}: ok — {} elements ({}), {} channels, {} warning(s)",
+        "{}: ok — {} elements ({}), {} channels{plotters}, {} warning(s)",
         a.patch.display(),
         n.elements.len(),
         inventory.join(", "),

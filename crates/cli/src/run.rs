@@ -94,11 +94,21 @@ pub fn main(a: RunArgs) -> anyhow::Result<ExitCode> {
     let net = &l.net;
     let integrator = resolve_method(&a, net)?;
     let channels_given = !net.channels.is_empty();
-    let record = if channels_given {
-        Record::Channels
+    // The chart's and CSV's signals first, then what only the X-Y plotters read.
+    let mut slots: Vec<u32> = if channels_given {
+        net.channels.iter().map(|c| c.signal.0).collect()
     } else {
-        Record::Slots(amplifier_slots(net))
+        amplifier_slots(net)
     };
+    let n_chart = slots.len();
+    for p in &net.plotters {
+        for s in [p.x.signal.0, p.y.signal.0] {
+            if !slots.contains(&s) {
+                slots.push(s);
+            }
+        }
+    }
+    let record = Record::Slots(slots);
     let opts = RunOptions {
         integrator: Some(integrator),
         until: a.until,
@@ -115,10 +125,13 @@ pub fn main(a: RunArgs) -> anyhow::Result<ExitCode> {
         .with_context(|| format!("cannot create output directory {}", a.out.display()))?;
     let mut outputs = Vec::new();
     let csv = a.out.join("traces.csv");
-    write_traces(net, &run, &csv, !a.no_png)?;
+    write_traces(net, &run, n_chart, &csv, !a.no_png)?;
     outputs.push(csv.display().to_string());
     if !a.no_png {
         outputs.push(a.out.join("traces.png").display().to_string());
+        for p in write_plotters(net, &run, &a.out)? {
+            outputs.push(p.display().to_string());
+        }
     }
 
     let method = match integrator {
@@ -225,8 +238,47 @@ pub fn amplifier_slots(net: &Netlist) -> Vec<u32> {
         .collect()
 }
 
-/// Columns in physical units: each channel's machine-unit trace times its max value.
-fn write_traces(net: &Netlist, run: &Run, csv: &Path, png: bool) -> anyhow::Result<()> {
+/// The X-Y plotter sheets, one PNG each, in physical units.
+fn write_plotters(net: &Netlist, run: &Run, dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
+    let mut written = Vec::new();
+    let trace = |id: anacomp_netlist::ElementId| -> &[f64] {
+        run.trace(net.name(id))
+            .expect("plotter signals are recorded")
+    };
+    for p in &net.plotters {
+        let points: Vec<(f64, f64)> = trace(p.x.signal)
+            .iter()
+            .zip(trace(p.y.signal))
+            .map(|(x, y)| (x * p.x.max, y * p.y.max))
+            .collect();
+        let label = format!("{} against {}", p.y.name, p.x.name);
+        let path = dir.join(format!("{}.png", p.name));
+        anacomp_recorder::write_xy_plot(
+            &path,
+            &anacomp_recorder::XyPlot {
+                title: &p.title,
+                x_label: &p.x.label,
+                y_label: &p.y.label,
+                curves: vec![anacomp_recorder::Curve {
+                    label: &label,
+                    points: &points,
+                }],
+            },
+        )?;
+        written.push(path);
+    }
+    Ok(written)
+}
+
+/// Columns in physical units: each channel's machine-unit trace times its max
+/// value; the first `n_chart` recorded signals (the rest feed only plotters).
+fn write_traces(
+    net: &Netlist,
+    run: &Run,
+    n_chart: usize,
+    csv: &Path,
+    png: bool,
+) -> anyhow::Result<()> {
     struct Col {
         label: String,
         units: String,
@@ -238,6 +290,7 @@ fn write_traces(net: &Netlist, run: &Run, csv: &Path, png: bool) -> anyhow::Resu
         run.signals
             .iter()
             .zip(&run.traces)
+            .take(n_chart)
             .map(|((_, name), tr)| Col {
                 label: name.clone(),
                 units: "MU".into(),

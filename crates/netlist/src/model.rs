@@ -162,6 +162,28 @@ pub struct Channel {
     pub per_division: Option<f64>,
 }
 
+/// One axis of an X-Y plotter: the signal and how to label and scale it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Axis {
+    pub signal: ElementId,
+    /// What the axis carries, e.g. "x".
+    pub name: String,
+    /// The label with its units, e.g. "x (m)".
+    pub label: String,
+    /// Physical value of one machine unit.
+    pub max: f64,
+}
+
+/// An X-Y plotter: `y` against `x` through the run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plotter {
+    pub x: Axis,
+    pub y: Axis,
+    pub title: String,
+    /// File name without `.png`.
+    pub name: String,
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Mode {
     /// Integrators held at their initial conditions.
@@ -235,6 +257,7 @@ pub struct Netlist {
     pub machine: MachineProfile,
     pub elements: Vec<Element>,
     pub channels: Vec<Channel>,
+    pub plotters: Vec<Plotter>,
     pub run: RunConfig,
     /// Every algebraic loop, in the order found.
     pub loops: Vec<AlgebraicLoop>,

@@ -634,6 +634,99 @@ pub fn validate(
         }
     }
 
+    // X-Y plotters. An axis is labelled and scaled like a channel of the same
+    // signal, else by the output's own scale, else in machine units.
+    let mut plotters = Vec::new();
+    if let Some(rec) = &pf.recorder {
+        let mut names: Vec<String> = Vec::new();
+        for (k, pl) in rec.plotters.iter().enumerate() {
+            let p = &pl.value;
+            let owner = format!("plotter {}", k + 1);
+            let x = resolve(&p.x, &owner, "X signal", &mut cx);
+            let y = resolve(&p.y, &owner, "Y signal", &mut cx);
+            let name = match &p.name {
+                Some(n) => {
+                    let ok = !n.value.is_empty()
+                        && n.value
+                            .chars()
+                            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_');
+                    if !ok {
+                        cx.err(
+                            Diagnostic::error(
+                                "bad-value",
+                                format!("plotter name `{}` is not a plain file name", n.value),
+                                n.loc,
+                            )
+                            .element(&owner)
+                            .hint("use letters, digits, `-` and `_`: it names the PNG file"),
+                        );
+                    } else if names.contains(&n.value) {
+                        cx.err(
+                            Diagnostic::error(
+                                "duplicate-id",
+                                format!("two plotters are named `{}`", n.value),
+                                n.loc,
+                            )
+                            .element(&owner)
+                            .hint("each plotter writes its own PNG: give them different names"),
+                        );
+                    }
+                    n.value.clone()
+                }
+                None => format!("xy-{}", k + 1),
+            };
+            names.push(name.clone());
+            let (Some(x), Some(y)) = (x, y) else {
+                continue;
+            };
+            let axis = |id: ElementId| -> Axis {
+                let name = elements
+                    .get(id.index())
+                    .map(|e: &Element| e.name.clone())
+                    .unwrap_or_default();
+                if let Some(c) = channels.iter().find(|c: &&Channel| c.signal == id) {
+                    return Axis {
+                        signal: id,
+                        name: c.label.clone(),
+                        label: format!("{} ({})", c.label, c.units),
+                        max: c.max,
+                    };
+                }
+                match elements
+                    .get(id.index())
+                    .and_then(|e: &Element| e.scale.clone())
+                {
+                    Some(sc) => {
+                        let var = sc.variable.unwrap_or(name);
+                        let units = if sc.units.is_empty() {
+                            "MU".into()
+                        } else {
+                            sc.units
+                        };
+                        Axis {
+                            signal: id,
+                            label: format!("{var} ({units})"),
+                            name: var,
+                            max: sc.max,
+                        }
+                    }
+                    None => Axis {
+                        signal: id,
+                        label: format!("{name} (MU)"),
+                        name,
+                        max: 1.0,
+                    },
+                }
+            };
+            plotters.push(Plotter {
+                x: axis(x),
+                y: axis(y),
+                title: p.title.clone().unwrap_or_else(|| pf.title.value.clone()),
+                name,
+            });
+        }
+    }
+
     let run = resolve_run(pf.run.as_ref(), &mut cx);
 
     let has_errors = cx.diags.iter().any(|d| d.is_error());
@@ -690,6 +783,10 @@ pub fn validate(
         for c in &channels {
             used[c.signal.index()] = true;
         }
+        for p in &plotters {
+            used[p.x.signal.index()] = true;
+            used[p.y.signal.index()] = true;
+        }
         for (i, e) in elements.iter().enumerate() {
             if !used[i] {
                 cx.diags.push(
@@ -725,6 +822,7 @@ pub fn validate(
             machine,
             elements,
             channels,
+            plotters,
             run,
             loops,
             graph,
@@ -1050,5 +1148,28 @@ mod tests {
             Some("integrator")
         );
         assert_eq!(nearest("zzzzzz", KINDS.iter().copied()), None);
+    }
+
+    #[test]
+    fn plotter_axes_take_the_channel_then_the_output_scale_then_machine_units() {
+        let text = "title: t\nmachine: { preset: er1193 }\nelements:\n  - { id: R, kind: reference, value: -1 }\n  - { id: X, kind: integrator, inputs: [{ from: R }], variable: x, max: 2, units: m }\n  - { id: N, kind: inverter, inputs: [{ from: X }] }\n  - { id: M, kind: inverter, inputs: [{ from: N }] }\nrecorder:\n  channels: [{ signal: N, label: minus x, units: ft, max: 6.5 }]\n  plotters:\n    - { x: X, y: N }\n    - { x: M, y: X, name: second, title: Second }\n";
+        let p = anacomp_patch::load_str("t.yaml", text).unwrap();
+        let (net, warnings) = validate(&p, ValidateOptions::default()).unwrap();
+        // The plotters use M: it is not reported as unused.
+        assert!(
+            warnings.iter().all(|w| w.code != "unused-output"),
+            "{warnings:?}"
+        );
+        let [a, b] = &net.plotters[..] else {
+            panic!("two plotters")
+        };
+        assert_eq!((a.name.as_str(), a.title.as_str()), ("xy-1", "t"));
+        assert_eq!((a.x.label.as_str(), a.x.max), ("x (m)", 2.0));
+        assert_eq!(
+            (a.y.label.as_str(), a.y.name.as_str(), a.y.max),
+            ("minus x (ft)", "minus x", 6.5)
+        );
+        assert_eq!((b.name.as_str(), b.title.as_str()), ("second", "Second"));
+        assert_eq!((b.x.label.as_str(), b.x.max), ("M (MU)", 1.0));
     }
 }

@@ -177,6 +177,25 @@ pub struct ElementSpec {
 pub struct RecorderSpec {
     #[serde(default)]
     pub channels: Vec<Sp<ChannelSpec>>,
+    /// X-Y plotters: one signal against another.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub plotters: Vec<Sp<PlotterSpec>>,
+}
+
+/// An X-Y plotter: the pen follows `y` against `x` through the run.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlotterSpec {
+    /// Element driving the X axis.
+    pub x: Sp<String>,
+    /// Element driving the Y axis.
+    pub y: Sp<String>,
+    /// Sheet title (default: the patch title).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub title: Option<String>,
+    /// Output file name without `.png` (default `xy-N`, N from 1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<Sp<String>>,
 }
 
 #[derive(Debug, Clone, Deserialize, Serialize)]

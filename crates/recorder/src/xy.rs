@@ -93,6 +93,16 @@ fn padded_range(v: &[f64]) -> (f64, f64) {
     }
 }
 
+/// `v` as a tick label sees it: zero when it is rounding noise on an axis
+/// spanning `span`.
+fn snap(v: f64, span: f64) -> f64 {
+    if v.abs() <= 1e-9 * span.abs() {
+        0.0
+    } else {
+        v
+    }
+}
+
 fn font(size: f64) -> TextStyle<'static> {
     TextStyle::from((FAMILY, size).into_font()).color(&INK)
 }
@@ -129,8 +139,9 @@ fn draw_plot(
         .y_desc(plot.y_label)
         .axis_desc_style(font(18.0))
         .label_style(font(14.0))
-        .x_label_formatter(&|v| fmt_num(*v))
-        .y_label_formatter(&|v| fmt_num(*v))
+        // A tick at zero computed as 1e-17 is zero on the paper.
+        .x_label_formatter(&|v| fmt_num(snap(*v, x1 - x0)))
+        .y_label_formatter(&|v| fmt_num(snap(*v, y1 - y0)))
         .bold_line_style(GRID_MAJOR)
         .light_line_style(GRID_MINOR)
         .axis_style(ShapeStyle::from(&INK).stroke_width(1))
