@@ -765,3 +765,36 @@ fn figure_1_time_varying_three_ways() {
     let e = output_stats(&net, &bm).unwrap_err().to_string();
     assert!(e.contains("direct path") && e.contains("BM"), "{e}");
 }
+
+#[test]
+fn the_cone_of_bm_and_drift_is_linear_and_runs_alike() {
+    // Monte Carlo runs only what BM and Ẏ depend on. For Figure 16 that drops
+    // the mean-square squarers and integrators, which leaves a linear patch
+    // (the matrix path); its traces must be the full patch's.
+    let full = load(FIG16);
+    let keep: Vec<_> = ["I", "BM", "Yd"]
+        .iter()
+        .map(|n| full.find(n).unwrap())
+        .collect();
+    let cone = full.upstream_of(&keep);
+    assert!(cone.elements.len() < full.elements.len());
+    assert!(!cone
+        .elements
+        .iter()
+        .any(|e| matches!(e.kind, ElementKind::Multiplier { .. })));
+    let prog = Program::compile(&cone).unwrap();
+    assert!(prog.lti_rk4(1e-3).is_some(), "the cone is linear");
+    let (a, b) = (
+        impulse_run(&full, 10.0, 0.01),
+        impulse_run(&cone, 10.0, 0.01),
+    );
+    for name in ["BM", "Yd"] {
+        let (x, y) = (a.trace(name).unwrap(), b.trace(name).unwrap());
+        let peak = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let worst = x
+            .iter()
+            .zip(y)
+            .fold(0.0f64, |m, (p, q)| m.max((p - q).abs()));
+        assert!(worst <= 1e-9 * peak, "{name}: {worst:e} of peak {peak}");
+    }
+}

@@ -7,6 +7,7 @@
 //! downstream (scaling, adjoint, compiler) works on a `Netlist` and can rely on
 //! it being well formed.
 
+mod cone;
 mod loops;
 mod model;
 mod validate;

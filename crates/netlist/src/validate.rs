@@ -849,7 +849,7 @@ fn placeholder(e: &ElementSpec, loc: Loc) -> Element {
     }
 }
 
-fn build_graph(elements: &[Element]) -> DiGraph<ElementId, Edge> {
+pub(crate) fn build_graph(elements: &[Element]) -> DiGraph<ElementId, Edge> {
     let mut g = DiGraph::with_capacity(elements.len(), elements.len() * 2);
     for i in 0..elements.len() {
         g.add_node(ElementId(i as u32));

@@ -181,15 +181,23 @@ pub fn output_stats(net: &Netlist, req: &StatsRequest) -> Result<Vec<OutputStats
                 return Err(StatsError::TooFewRuns { runs: req.runs });
             }
             let input = net.find(&req.input).expect("checked");
+            let mut keep = vec![input];
+            for o in &req.outputs {
+                keep.push(
+                    net.find(o)
+                        .ok_or_else(|| StatsError::NotFound { name: o.clone() })?,
+                );
+            }
+            // Only what the outputs depend on is run: a mean-square chain or
+            // a recorder-only branch downstream would be work for nothing, and
+            // without it the patch is often linear, which runs as one matrix.
+            let net = &net.upstream_of(&keep);
+            let input = net.find(&req.input).expect("kept");
             let slots: Vec<u32> = req
                 .outputs
                 .iter()
-                .map(|o| {
-                    net.find(o)
-                        .map(|i| i.0)
-                        .ok_or_else(|| StatsError::NotFound { name: o.clone() })
-                })
-                .collect::<Result<_, _>>()?;
+                .map(|o| net.find(o).expect("kept").0)
+                .collect();
             let sample_run = |k: usize| -> Result<Vec<f64>, StatsError> {
                 let mut n = net.clone();
                 for (i, e) in n.elements.iter_mut().enumerate() {
