@@ -241,6 +241,14 @@ impl Program {
         Ok(())
     }
 
+    /// Copies the noise generators' current values from one workspace to
+    /// another (drawing them once per noise period, not once per workspace).
+    pub fn copy_noise(&self, from: &Workspace, to: &mut Workspace) {
+        for &(s, _, _) in &self.noises {
+            to.values[s as usize] = from.values[s as usize];
+        }
+    }
+
     /// Writes the held noise values into `u[1..]` (u = [1, noise…] of
     /// [`LtiRk4`]'s buffers).
     pub fn lti_noise(&self, ws: &Workspace, u: &mut [f64]) {

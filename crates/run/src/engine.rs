@@ -149,36 +149,53 @@ impl Watch {
     ) -> bool {
         let mut new = false;
         for i in 0..self.peak.len() {
-            let x = get(i);
-            let a = x.abs();
-            if a > self.peak[i] {
-                self.peak[i] = a;
-                self.peak_value[i] = x;
-                self.peak_time[i] = t;
-            }
-            // A relative 1e-9 above the limit: a ramp that ends exactly at
-            // reference is not an overload because of its last rounding bit.
-            if a > self.threshold * (1.0 + 1e-9) && self.latched[i].is_none() {
-                let p = prev(i).abs();
-                // Linear interpolation of |x| over the step places the crossing within it.
-                let tc = if first || p >= a || p > self.threshold {
-                    t
-                } else {
-                    t_prev + (t - t_prev) * (self.threshold - p) / (a - p)
-                };
-                self.latched[i] = Some(tc);
-                // Several outputs may cross in one step: the halt names the earliest.
-                if !new
-                    || self
-                        .first_new
-                        .is_some_and(|j| self.latched[j].is_some_and(|tj| tc < tj))
-                {
-                    self.first_new = Some(i);
-                }
-                new = true;
-            }
+            self.observe_one(i, get(i), prev(i), t_prev, t, first, &mut new);
         }
         new
+    }
+
+    /// Amplifier `i` at `x` (at `t`; `prev` at `t_prev`): its peak, and its
+    /// latch if it passes the limit now. `new` tells whether an earlier call
+    /// of the same step latched, so the halt can name the earliest crossing.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn observe_one(
+        &mut self,
+        i: usize,
+        x: f64,
+        prev: f64,
+        t_prev: f64,
+        t: f64,
+        first: bool,
+        new: &mut bool,
+    ) {
+        let a = x.abs();
+        if a > self.peak[i] {
+            self.peak[i] = a;
+            self.peak_value[i] = x;
+            self.peak_time[i] = t;
+        }
+        // A relative 1e-9 above the limit: a ramp that ends exactly at
+        // reference is not an overload because of its last rounding bit.
+        if a > self.threshold * (1.0 + 1e-9) && self.latched[i].is_none() {
+            let p = prev.abs();
+            // Linear interpolation of |x| over the step places the crossing within it.
+            let tc = if first || p >= a || p > self.threshold {
+                t
+            } else {
+                t_prev + (t - t_prev) * (self.threshold - p) / (a - p)
+            };
+            self.latched[i] = Some(tc);
+            // Several outputs may cross in one step: the halt names the earliest.
+            if !*new
+                || self
+                    .first_new
+                    .is_some_and(|j| self.latched[j].is_some_and(|tj| tc < tj))
+            {
+                self.first_new = Some(i);
+            }
+            *new = true;
+        }
     }
 }
 
@@ -193,6 +210,8 @@ struct LtiBuffers {
     zpeak: Vec<f64>,
     /// Watch index → buffer position.
     pos: Vec<usize>,
+    /// Buffer position → watch index (`usize::MAX`: not watched).
+    watch_of: Vec<usize>,
 }
 
 impl LtiBuffers {
@@ -206,6 +225,10 @@ impl LtiBuffers {
         }
         let pos: Vec<usize> = watch.slots.iter().map(|&s| at[s as usize]).collect();
         debug_assert!(pos.iter().all(|&p| p < l.buf_len()));
+        let mut watch_of = vec![usize::MAX; l.buf_len()];
+        for (i, &p) in pos.iter().enumerate() {
+            watch_of[p] = i;
+        }
         let mut b = vec![0.0; l.buf_len()];
         b[l.u_at()] = 1.0;
         LtiBuffers {
@@ -213,6 +236,7 @@ impl LtiBuffers {
             cur: 0,
             zpeak: vec![f64::MAX; l.buf_len()],
             pos,
+            watch_of,
         }
     }
 
@@ -448,7 +472,7 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
                     // inside a step.
                     let mut last_tick = tick_of(t);
                     set_noise(&mut ws, t);
-                    set_noise(&mut ws_s, t);
+                    prog.copy_noise(&ws, &mut ws_s);
                     prog.eval(&mut ws, &y).map_err(|e| eval_err(t, e))?;
                     lb.load(prog, l, &ws, &y, &watch);
                     while t < t_end - 1e-12 * t_end.abs().max(1.0) {
@@ -458,7 +482,7 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
                             if tick != last_tick {
                                 last_tick = tick;
                                 set_noise(&mut ws, t);
-                                set_noise(&mut ws_s, t);
+                                prog.copy_noise(&ws, &mut ws_s);
                                 lb.set_inputs(prog, l, &ws);
                             }
                             limit = limit.min((tick + 1) as f64 * clock);
@@ -471,7 +495,10 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
                         let t0 = t;
                         let [b0, b1] = &mut lb.bufs;
                         let (from, to) = if lb.cur == 0 { (b0, b1) } else { (b1, b0) };
-                        if (h - l.h).abs() <= 1e-12 * l.h {
+                        // A step ending on a noise tick is (k+1)·clock − t: the same
+                        // step as the matrix's up to the rounding of t itself.
+                        let tol = 1e-12 * l.h + 4.0 * f64::EPSILON * t.abs();
+                        if (h - l.h).abs() <= tol {
                             l.step(from, to);
                         } else {
                             // A short step (a segment end or noise tick off the step
@@ -536,11 +563,14 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
                             push_sample!(tsm, &ys);
                         }
                         if grew {
-                            let pos = &lb.pos;
-                            let latched =
-                                watch.observe_with(|i| now[pos[i]], |i| prev[pos[i]], t0, t, false);
-                            for (i, &p) in pos.iter().enumerate() {
-                                lb.zpeak[p] = watch.peak[i];
+                            // Only an output past its peak can set a peak or latch.
+                            let mut latched = false;
+                            for (j, (x, p)) in now.iter().zip(lb.zpeak.iter_mut()).enumerate() {
+                                let i = lb.watch_of[j];
+                                if past(*x, *p) && i != usize::MAX {
+                                    watch.observe_one(i, *x, prev[j], t0, t, false, &mut latched);
+                                    *p = watch.peak[i];
+                                }
                             }
                             if latched && opts.halt_on_overload {
                                 let i = watch.first_new.expect("latched");
@@ -567,7 +597,7 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
                 }
                 let mut last_tick = tick_of(t);
                 set_noise(&mut ws, t);
-                set_noise(&mut ws_s, t);
+                prog.copy_noise(&ws, &mut ws_s);
                 prog.rhs(&mut ws, Mode::Op, &y, &mut f0)
                     .map_err(|e| eval_err(t, e))?;
                 f0_valid = true;
@@ -586,7 +616,7 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
                             // adaptive solver must not reuse its last derivative.
                             last_tick = tick;
                             set_noise(&mut ws, t);
-                            set_noise(&mut ws_s, t);
+                            prog.copy_noise(&ws, &mut ws_s);
                             prog.rhs(&mut ws, Mode::Op, &y, &mut f0)
                                 .map_err(|e| eval_err(t, e))?;
                             f0_valid = true;
