@@ -66,6 +66,38 @@ fn the_deck_is_written_without_running_it() {
     assert!(!out.path().join("spice-traces.csv").exists());
 }
 
+/// IC, OP and HOLD in one run: an integrator ramp, an oscillator whose IC
+/// comes from a pot, a time base.
+const MODES: &str = "title: modes on the machine\nmachine: { preset: er1193 }\nelements:\n  - { id: R, kind: reference, value: -1 }\n  - { id: P, kind: pot, setting: 0.5, input: R }\n  - { id: I, kind: integrator, ic: 0.1, inputs: [{ from: P }] }\n  - { id: Q, kind: pot, setting: 0.3, input: R }\n  - { id: A1, kind: integrator, inputs: [{ from: PD }, { from: PK, gain: 4 }] }\n  - { id: A2, kind: integrator, ic_from: Q, inputs: [{ from: PX, gain: 4 }] }\n  - { id: N, kind: inverter, inputs: [{ from: A1 }] }\n  - { id: PD, kind: pot, setting: 0.4, input: A1 }\n  - { id: PK, kind: pot, setting: 0.5, input: A2 }\n  - { id: PX, kind: pot, setting: 0.5, input: N }\n  - { id: T, kind: timebase, rate: 0.2 }\nrecorder:\n  channels: [{ signal: I }, { signal: A1 }, { signal: A2 }, { signal: T }]\nrun:\n  sample: 0.01\n  modes: [{mode: ic, duration: 0.2}, {mode: op, duration: 1}, {mode: hold, duration: 1}, {mode: op, duration: 0.5}, {mode: ic, duration: 0.5}, {mode: op, duration: 2}]\n";
+
+#[test]
+fn a_run_with_hold_and_ic_gets_the_mode_relays() {
+    let dir = tempfile::tempdir().unwrap();
+    let patch = dir.path().join("modes.yaml");
+    std::fs::write(&patch, MODES).unwrap();
+    let (_out, deck) = deck_of(patch.to_str().unwrap());
+    // Every integrator input through a switch closed in OP, and an IC network
+    // through switches closed in IC; A2's IC network reads Q itself.
+    for want in [
+        "S2_0 m2_0 sj2 opctl 0 relay",
+        "Sic2 icm2 sj2 icctl 0 relay",
+        "Vic2 icv2 0 DC -1e1",
+        "Ric5 n3_Q icm5 1e1",
+        ".model relay SW(",
+        ".tran 1e-2 5.2e0 0 5e-4 uic",
+    ] {
+        assert!(deck.contains(want), "missing `{want}` in\n{deck}");
+    }
+    // The control sources switch just after each boundary.
+    assert!(
+        deck.contains("Vopctl opctl 0 PWL( 0e0 0 2e-1 0 2.0000010000000001e-1 1 1.2e0 1"),
+        "{deck}"
+    );
+    // A single OP run has no relays (the golden deck below).
+    let (_o, plain) = deck_of("patchboards/damped-oscillator.yaml");
+    assert!(!plain.contains("relay"));
+}
+
 /// The deck of the shipped damped oscillator, line for line, against
 /// `tests/spice-golden/damped-oscillator.cir` (regenerate with
 /// `ANACOMP_BLESS=1 cargo test --test spice`).
@@ -167,6 +199,30 @@ fn the_circuit_in_ngspice_agrees_with_anacomp() {
         let csv = std::fs::read_to_string(out.path().join("spice-traces.csv")).unwrap();
         assert_eq!(csv.lines().count(), 1002, "header and 1001 samples");
     }
+    // IC, OP, HOLD, OP, IC, OP through the relays. Measured: worst 3.7e-7.
+    let dir = tempfile::tempdir().unwrap();
+    let patch = dir.path().join("modes.yaml");
+    std::fs::write(&patch, MODES).unwrap();
+    let o = anacomp(
+        &[
+            "spice",
+            patch.to_str().unwrap(),
+            "--out",
+            dir.path().to_str().unwrap(),
+            "--run",
+        ],
+        None,
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    let dev = deviations(&text(&o));
+    assert_eq!(dev.len(), 4, "{}", text(&o));
+    for (name, d) in &dev {
+        assert!(
+            *d < 1e-5,
+            "modes patch: {name} deviates {d:e} of its peak (tol 1e-5)"
+        );
+    }
+
     // Noise: anacomp's held sequence as a PWL source, a time base, a signal
     // that reads the noise directly. Measured: worst 1.7e-6 of peak.
     let dir = tempfile::tempdir().unwrap();

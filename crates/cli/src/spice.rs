@@ -6,7 +6,7 @@
 use std::path::PathBuf;
 use std::process::{Command, ExitCode};
 
-use anacomp_netlist::{ElementId, ElementKind, Mode, ModeSegment};
+use anacomp_netlist::{ElementId, ElementKind};
 use anacomp_run::{Integrator, Record, RunOptions};
 use anacomp_spice::{deck, read_data, DeckOptions};
 use anyhow::Context;
@@ -17,7 +17,7 @@ use crate::common::{self, InputError};
 /// Write a patch as a SPICE circuit; with --run, simulate it in ngspice and compare.
 #[derive(Args)]
 #[command(
-    after_help = "Examples:\n  anacomp spice patchboards/er1193-fig1.yaml --out out\n  anacomp spice patchboards/er1193-fig1.yaml --out out --run\n\nWrites DIR/<patch>.cir: every amplifier an inverting op-amp with input resistors\nR0/gain and a feedback resistor R0 or capacitor 1 s/R0, pots as ideal dividers.\nThe deck covers the first OP segment, started from the patch's ICs. With --run and\nngspice on the PATH it runs `ngspice -b`, writes DIR/spice-traces.csv and prints how\nfar the circuit's traces are from anacomp's (dopri5, rtol 1e-10); without ngspice\nit says so and leaves the deck."
+    after_help = "Examples:\n  anacomp spice patchboards/er1193-fig1.yaml --out out\n  anacomp spice patchboards/er1193-fig1.yaml --out out --run\n\nWrites DIR/<patch>.cir: every amplifier an inverting op-amp with input resistors\nR0/gain and a feedback resistor R0 or capacitor 1 s/R0, pots as ideal dividers.\nThe deck runs the patch's modes from its ICs (IC/OP/HOLD relays when needed). With --run and\nngspice on the PATH it runs `ngspice -b`, writes DIR/spice-traces.csv and prints how\nfar the circuit's traces are from anacomp's (dopri5, rtol 1e-10); without ngspice\nit says so and leaves the deck."
 )]
 pub struct SpiceArgs {
     /// The patch file (YAML).
@@ -40,6 +40,9 @@ pub struct SpiceArgs {
     /// The simulator's largest step, machine seconds (default: a twentieth of the sampling interval).
     #[arg(long)]
     pub max_step: Option<f64>,
+    /// The IC network's resistors, ohms: in IC mode an integrator settles with time constant R·C0.
+    #[arg(long, default_value_t = 10.0)]
+    pub ic_resistor: f64,
 }
 
 pub fn main(a: SpiceArgs) -> anyhow::Result<ExitCode> {
@@ -48,45 +51,23 @@ pub fn main(a: SpiceArgs) -> anyhow::Result<ExitCode> {
     let prog = common::compile(&l)?;
     let net = &l.net;
     let cfg = &net.run;
-    // The first OP segment, after any IC segments before it.
-    let mut first_op = None;
-    let mut later = false;
-    for m in &cfg.modes {
-        match (m.mode, first_op) {
-            (Mode::Op, None) => first_op = Some(m.duration),
-            (Mode::Ic, None) => {}
-            (_, None) => {
-                return Err(InputError(format!(
-                    "error: {} starts with {} before any OP segment; the deck starts in OP from the ICs",
-                    a.patch.display(),
-                    m.mode.name()
-                ))
-                .into())
-            }
-            (_, Some(_)) => later = true,
-        }
-    }
-    let t_stop = match (a.until, first_op) {
-        (Some(u), _) if !(u > 0.0 && u.is_finite()) => {
+    // The patch's mode sequence, cut or extended by --until as `anacomp run` does.
+    let modes = match a.until {
+        Some(u) if !(u > 0.0 && u.is_finite()) => {
             return Err(
                 InputError(format!("error: --until must be a positive time, got {u}")).into(),
             )
         }
-        (Some(u), _) => u * cfg.time_scale,
-        (None, Some(d)) => d,
-        (None, None) => {
-            return Err(InputError(format!(
-                "error: {} has no OP segment to simulate (give --until)",
-                a.patch.display()
-            ))
-            .into())
-        }
+        Some(u) => anacomp_run::modes_until(&cfg.modes, u * cfg.time_scale),
+        None => cfg.modes.clone(),
     };
-    if later && a.until.is_none() {
-        eprintln!(
-            "note: the deck covers the first OP segment ({} s); the patch's later segments are not in it",
-            t_stop / cfg.time_scale
-        );
+    let t_stop: f64 = modes.iter().map(|m| m.duration).sum();
+    if t_stop <= 0.0 || t_stop.is_nan() {
+        return Err(InputError(format!(
+            "error: the modes of {} take no time; give --until",
+            a.patch.display()
+        ))
+        .into());
     }
     let step = cfg.sample;
     let max_step = a.max_step.unwrap_or(step / 20.0);
@@ -136,7 +117,8 @@ pub fn main(a: SpiceArgs) -> anyhow::Result<ExitCode> {
         &DeckOptions {
             r0: a.r0,
             open_loop_gain: a.open_loop_gain,
-            t_stop,
+            modes: modes.clone(),
+            ic_resistor: a.ic_resistor,
             step,
             max_step,
             initial,
@@ -189,15 +171,12 @@ pub fn main(a: SpiceArgs) -> anyhow::Result<ExitCode> {
         .map_err(|e| anyhow::anyhow!("{}: {e}", data_path.display()))?;
     let vref = net.machine.reference_volts;
 
-    // anacomp's own run of the same segment, accurate enough that the
+    // anacomp's own run of the same modes, accurate enough that the
     // difference is the circuit's.
-    let mut one = net.clone();
-    one.run.modes = vec![ModeSegment {
-        mode: Mode::Op,
-        duration: t_stop,
-    }];
+    let mut same = net.clone();
+    same.run.modes = modes;
     let run = anacomp_run::run(
-        &one,
+        &same,
         &prog,
         &RunOptions {
             integrator: Some(Integrator::Dopri5 {

@@ -273,6 +273,34 @@ impl LtiBuffers {
     }
 }
 
+/// The mode sequence cut at `until` machine seconds, or with its last mode
+/// extended to reach it (an OP segment added after a final IC).
+pub fn modes_until(modes: &[ModeSegment], until: f64) -> Vec<ModeSegment> {
+    let mut acc = 0.0;
+    let mut kept = Vec::new();
+    for m in modes {
+        if acc >= until {
+            break;
+        }
+        let d = m.duration.min(until - acc);
+        kept.push(ModeSegment {
+            mode: m.mode,
+            duration: d,
+        });
+        acc += d;
+    }
+    if acc < until {
+        match kept.last_mut() {
+            Some(last) if last.mode != Mode::Ic => last.duration += until - acc,
+            _ => kept.push(ModeSegment {
+                mode: Mode::Op,
+                duration: until - acc,
+            }),
+        }
+    }
+    kept
+}
+
 /// Runs a compiled program with the netlist's run settings, overridden by `opts`.
 pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunError> {
     let cfg = &net.run;
@@ -299,30 +327,7 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
                 "--until must be a positive time, got {until}"
             )));
         }
-        let until = until * ts;
-        let mut acc = 0.0;
-        let mut kept = Vec::new();
-        for m in &modes {
-            if acc >= until {
-                break;
-            }
-            let d = m.duration.min(until - acc);
-            kept.push(ModeSegment {
-                mode: m.mode,
-                duration: d,
-            });
-            acc += d;
-        }
-        if acc < until {
-            match kept.last_mut() {
-                Some(last) if last.mode != Mode::Ic => last.duration += until - acc,
-                _ => kept.push(ModeSegment {
-                    mode: Mode::Op,
-                    duration: until - acc,
-                }),
-            }
-        }
-        modes = kept;
+        modes = modes_until(&modes, until * ts);
     }
     let t_total: f64 = modes.iter().map(|m| m.duration).sum();
 

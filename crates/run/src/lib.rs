@@ -10,7 +10,7 @@
 mod engine;
 mod result;
 
-pub use engine::{run, Integrator, Record, RunError, RunOptions};
+pub use engine::{modes_until, run, Integrator, Record, RunError, RunOptions};
 pub use result::{Overload, Peak, Run, RunStats, StopReason};
 
 #[cfg(test)]

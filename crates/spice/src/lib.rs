@@ -14,12 +14,15 @@
 //! noise generator the exact held sequence anacomp uses, as a PWL source,
 //! and a time base an integrator of −V_ref.
 //!
-//! The deck covers one OP segment started from the ICs given (SPICE's `uic`
-//! transient); HOLD and later segments have no SPICE counterpart here.
+//! The deck starts from the ICs given (SPICE's `uic` transient). A run that
+//! is one OP segment (after IC segments at its start) needs nothing more. Any
+//! other mode sequence gets the machine's mode relays: a switch in each
+//! integrator input, closed in OP, and an IC network (an input and a feedback
+//! resistor to the IC voltage), closed in IC, driven by two control sources.
 
 use std::fmt::Write as _;
 
-use anacomp_netlist::{ElementId, ElementKind, Netlist};
+use anacomp_netlist::{ElementId, ElementKind, Ic, Mode, ModeSegment, Netlist};
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct DeckOptions {
@@ -27,8 +30,11 @@ pub struct DeckOptions {
     pub r0: f64,
     /// Open-loop gain of each operational amplifier.
     pub open_loop_gain: f64,
-    /// OP time to simulate, machine seconds.
-    pub t_stop: f64,
+    /// The mode sequence to simulate (machine seconds), from t = 0.
+    pub modes: Vec<ModeSegment>,
+    /// The IC network's resistors (ohms): in IC mode an integrator settles to
+    /// its IC with time constant `ic_resistor`·C0.
+    pub ic_resistor: f64,
     /// Output interval, machine seconds (the recorder's sampling interval).
     pub step: f64,
     /// The simulator's largest internal step, machine seconds.
@@ -111,7 +117,11 @@ pub fn deck(net: &Netlist, o: &DeckOptions) -> Result<Deck, SpiceError> {
     for (what, v) in [
         ("r0", o.r0),
         ("open-loop gain", o.open_loop_gain),
-        ("t_stop", o.t_stop),
+        (
+            "the modes' total duration",
+            o.modes.iter().map(|m| m.duration).sum(),
+        ),
+        ("ic_resistor", o.ic_resistor),
         ("step", o.step),
         ("max_step", o.max_step),
     ] {
@@ -124,6 +134,23 @@ pub fn deck(net: &Netlist, o: &DeckOptions) -> Result<Deck, SpiceError> {
     let vref = net.machine.reference_volts;
     let c0 = 1.0 / o.r0;
     let a = num(o.open_loop_gain);
+    // Leading IC segments are the capacitors' ICs; one OP segment after them
+    // needs no relays.
+    let rest: Vec<Mode> = o
+        .modes
+        .iter()
+        .map(|m| m.mode)
+        .skip_while(|&m| m == Mode::Ic)
+        .collect();
+    let relays = rest != [Mode::Op];
+    let t_stop: f64 = o.modes.iter().map(|m| m.duration).sum();
+    let ctx = Ctx {
+        vref,
+        c0,
+        a: a.clone(),
+        relays,
+        r_ic: o.ic_resistor,
+    };
     let mut d = String::new();
     let _ = writeln!(d, "* {}", comment(&net.title));
     let _ = writeln!(
@@ -180,21 +207,18 @@ pub fn deck(net: &Netlist, o: &DeckOptions) -> Result<Deck, SpiceError> {
                     &format!("Rf{} {out} sj{} {}", id.0, id.0, num(o.r0)),
                 );
             }
-            ElementKind::Integrator { inputs, .. } => {
-                let ins: Vec<_> = inputs.iter().map(|x| (x.source, x.gain)).collect();
-                amplifier(
-                    &mut d,
-                    &ins,
-                    &format!(
-                        "C{} {out} sj{} {} IC={}",
-                        id.0,
-                        id.0,
-                        num(c0),
-                        num(o.initial[i] * vref)
-                    ),
-                );
+            ElementKind::Integrator { inputs, ic } => {
+                let ins: Vec<(String, f64)> = inputs
+                    .iter()
+                    .map(|x| (node(net, x.source), o.r0 / x.gain))
+                    .collect();
+                let ic = match ic {
+                    Ic::Value(v) => IcSource::Value(*v),
+                    Ic::From(s) => IcSource::Node(node(net, *s)),
+                };
+                state_amplifier(&mut d, id.0, &out, &ins, ic, o.initial[i], &ctx);
             }
-            ElementKind::TimeBase { rate, .. } => {
+            ElementKind::TimeBase { rate, start } => {
                 // An integrator of −V_ref: −∫ rate·(−1) dt from its start.
                 neg_ref = true;
                 if *rate == 0.0 {
@@ -202,22 +226,15 @@ pub fn deck(net: &Netlist, o: &DeckOptions) -> Result<Deck, SpiceError> {
                 } else {
                     // A negative rate reads +V_ref instead.
                     let rail = if *rate > 0.0 { "negref" } else { "posref" };
-                    let _ = writeln!(
-                        d,
-                        "R{}_0 {rail} sj{} {}",
+                    state_amplifier(
+                        &mut d,
                         id.0,
-                        id.0,
-                        num(o.r0 / rate.abs())
+                        &out,
+                        &[(rail.to_string(), o.r0 / rate.abs())],
+                        IcSource::Value(*start),
+                        o.initial[i],
+                        &ctx,
                     );
-                    let _ = writeln!(
-                        d,
-                        "C{} {out} sj{} {} IC={}",
-                        id.0,
-                        id.0,
-                        num(c0),
-                        num(o.initial[i] * vref)
-                    );
-                    let _ = writeln!(d, "E{} {out} 0 0 sj{} {a}", id.0, id.0);
                 }
             }
             ElementKind::Pot { setting, input, .. } => {
@@ -304,6 +321,31 @@ pub fn deck(net: &Netlist, o: &DeckOptions) -> Result<Deck, SpiceError> {
         let _ = writeln!(d, "Vnegref negref 0 DC {}", num(-vref));
         let _ = writeln!(d, "Vposref posref 0 DC {}", num(vref));
     }
+    if relays {
+        let _ = writeln!(d);
+        let _ = writeln!(
+            d,
+            "* the mode relays: opctl is 1 V in OP, icctl 1 V in IC (both 0 in HOLD)"
+        );
+        let _ = writeln!(d, ".model relay SW(VT=0.5 VH=0 RON=1e-6 ROFF=1e18)");
+        let rise = o.max_step * 2e-4;
+        for (name, node, mode) in [("Vopctl", "opctl", Mode::Op), ("Vicctl", "icctl", Mode::Ic)] {
+            let level = |m: Mode| if m == mode { "1" } else { "0" };
+            let mut pts = vec![format!("0e0 {}", level(o.modes[0].mode))];
+            let mut t = 0.0;
+            for w in o.modes.windows(2) {
+                t += w[0].duration;
+                if level(w[0].mode) != level(w[1].mode) {
+                    // The switch takes effect just after the boundary, so a sample
+                    // on it reads the state before, as anacomp's do.
+                    pts.push(format!("{} {}", num(t), level(w[0].mode)));
+                    pts.push(format!("{} {}", num(t + rise), level(w[1].mode)));
+                }
+            }
+            wrap(&mut d, &format!("{name} {node} 0 PWL("), &pts);
+            let _ = writeln!(d, "+ )");
+        }
+    }
     let saved: Vec<(ElementId, String)> = o.save.iter().map(|&s| (s, node(net, s))).collect();
     let vecs: Vec<String> = saved.iter().map(|(_, n)| format!("v({n})")).collect();
     let _ = writeln!(d);
@@ -312,7 +354,7 @@ pub fn deck(net: &Netlist, o: &DeckOptions) -> Result<Deck, SpiceError> {
         d,
         ".tran {} {} 0 {} uic",
         num(o.step),
-        num(o.t_stop),
+        num(t_stop),
         num(o.max_step)
     );
     let _ = writeln!(d, ".control");
@@ -325,6 +367,70 @@ pub fn deck(net: &Netlist, o: &DeckOptions) -> Result<Deck, SpiceError> {
     let _ = writeln!(d, ".endc");
     let _ = writeln!(d, ".end");
     Ok(Deck { text: d, saved })
+}
+
+/// What every state amplifier needs to know of the deck.
+struct Ctx {
+    vref: f64,
+    c0: f64,
+    /// The op-amps' open-loop gain, as written.
+    a: String,
+    relays: bool,
+    r_ic: f64,
+}
+
+/// Where an integrator's IC comes from in IC mode.
+enum IcSource {
+    /// This output, in machine units.
+    Value(f64),
+    /// Minus this node's voltage (the hardware's IC input).
+    Node(String),
+}
+
+/// An integrator (or time base) on the machine: input resistors into the
+/// summing junction, the feedback capacitor charged to `initial` (machine
+/// units), the op-amp; with relays, each input through a switch closed in OP
+/// and the IC network through switches closed in IC.
+fn state_amplifier(
+    d: &mut String,
+    i: u32,
+    out: &str,
+    inputs: &[(String, f64)],
+    ic: IcSource,
+    initial: f64,
+    c: &Ctx,
+) {
+    let sj = format!("sj{i}");
+    for (j, (src, r)) in inputs.iter().enumerate() {
+        if c.relays {
+            let _ = writeln!(d, "R{i}_{j} {src} m{i}_{j} {}", num(*r));
+            let _ = writeln!(d, "S{i}_{j} m{i}_{j} {sj} opctl 0 relay");
+        } else {
+            let _ = writeln!(d, "R{i}_{j} {src} {sj} {}", num(*r));
+        }
+    }
+    let _ = writeln!(
+        d,
+        "C{i} {out} {sj} {} IC={}",
+        num(c.c0),
+        num(initial * c.vref)
+    );
+    let _ = writeln!(d, "E{i} {out} 0 0 {sj} {}", c.a);
+    if c.relays {
+        // In IC the amplifier is an inverter of the IC voltage with a time
+        // constant r_ic·C0.
+        let icv = match ic {
+            IcSource::Value(v) => {
+                let _ = writeln!(d, "Vic{i} icv{i} 0 DC {}", num(-v * c.vref));
+                format!("icv{i}")
+            }
+            IcSource::Node(n) => n,
+        };
+        let _ = writeln!(d, "Ric{i} {icv} icm{i} {}", num(c.r_ic));
+        let _ = writeln!(d, "Sic{i} icm{i} {sj} icctl 0 relay");
+        let _ = writeln!(d, "Rfic{i} {out} icf{i} {}", num(c.r_ic));
+        let _ = writeln!(d, "Sfic{i} icf{i} {sj} icctl 0 relay");
+    }
 }
 
 /// Reads ngspice's `wrdata` output (one time column, then one per saved

@@ -30,7 +30,11 @@ fn options(net: &Netlist) -> DeckOptions {
     DeckOptions {
         r0: 1e6,
         open_loop_gain: 1e8,
-        t_stop: 1.0,
+        modes: vec![anacomp_netlist::ModeSegment {
+            mode: anacomp_netlist::Mode::Op,
+            duration: 1.0,
+        }],
+        ic_resistor: 10.0,
         step: 0.01,
         max_step: 1e-3,
         initial: vec![0.0; net.elements.len()],
