@@ -105,12 +105,21 @@ pub fn main(a: SpiceArgs) -> anyhow::Result<ExitCode> {
     } else {
         net.channels.iter().map(|c| c.signal).collect()
     };
-    let stem = a
+    // The deck names its data file in a `wrdata` line: no spaces or quotes.
+    let stem: String = a
         .patch
         .file_stem()
         .and_then(|s| s.to_str())
         .unwrap_or("patch")
-        .to_string();
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' || c == '.' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
     let data_file = format!("{stem}.data");
     let d = deck(
         net,
