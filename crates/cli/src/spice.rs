@@ -25,7 +25,7 @@ pub struct SpiceArgs {
     /// Output directory.
     #[arg(long, short, default_value = "out")]
     pub out: PathBuf,
-    /// Simulate this many problem seconds of OP (default: the first OP segment).
+    /// Stop at this problem time, cutting or extending the modes as `anacomp run --until` does.
     #[arg(long)]
     pub until: Option<f64>,
     /// Run the deck in ngspice and compare with anacomp.
