@@ -21,7 +21,7 @@ pub enum MethodArg {
 /// Run a patch through its modes and record its traces.
 #[derive(Args)]
 #[command(
-    after_help = "Examples:\n  anacomp run patchboards/er1193-fig16.yaml --out out\n  anacomp run patch.yaml --until 20 --method dopri5 --rtol 1e-9 --json\n  anacomp run patch.yaml --halt-on-overload\n\nWrites DIR/traces.csv (column t, then one per recorder channel in physical units)\nand DIR/traces.png (the strip chart). Exit status 3 when halted on an overload."
+    after_help = "Examples:\n  anacomp run patchboards/er1193-fig16.yaml --out out\n  anacomp run patch.yaml --until 20 --method dopri5 --rtol 1e-9 --json\n  anacomp run patch.yaml --halt-on-overload\n  anacomp run patchboards/er1193-fig1.yaml --xy V,phi\n\nWrites DIR/traces.csv (column t, then one per recorder channel in physical units)\nand DIR/traces.png (the strip chart), and one PNG per X-Y plotter of the patch or of\n--xy X,Y (DIR/xy-N.png). Exit status 3 when halted on an overload."
 )]
 pub struct RunArgs {
     /// The patch file (YAML).
@@ -59,6 +59,9 @@ pub struct RunArgs {
     /// Do not write the PNG chart (CSV only).
     #[arg(long)]
     pub no_png: bool,
+    /// Also plot Y against X on the X-Y plotter (element ids, e.g. `--xy A2,A1`); repeatable.
+    #[arg(long, value_name = "X,Y")]
+    pub xy: Vec<String>,
 }
 
 #[derive(Serialize)]
@@ -86,10 +89,11 @@ struct Summary<'a> {
 }
 
 pub fn main(a: RunArgs) -> anyhow::Result<ExitCode> {
-    let l = common::load(&a.patch, a.strict)?;
+    let mut l = common::load(&a.patch, a.strict)?;
     if !a.json {
         common::print_warnings(&l);
     }
+    add_plotters(&mut l.net, &a.xy)?;
     let prog = common::compile(&l)?;
     let net = &l.net;
     let integrator = resolve_method(&a, net)?;
@@ -236,6 +240,34 @@ pub fn amplifier_slots(net: &Netlist) -> Vec<u32> {
         .filter(|&id| net.element(id).kind.is_amplifier())
         .map(|id| id.0)
         .collect()
+}
+
+/// The plotters asked for with `--xy X,Y`, after the patch's own (named
+/// `xy-N`, numbered on from them).
+fn add_plotters(net: &mut Netlist, specs: &[String]) -> anyhow::Result<()> {
+    for spec in specs {
+        let bad = |m: String| anyhow::Error::from(InputError(format!("error: --xy {spec}: {m}")));
+        let (x, y) = spec
+            .split_once(',')
+            .ok_or_else(|| bad("give two element ids, X,Y".into()))?;
+        let find = |name: &str| {
+            net.find(name.trim())
+                .ok_or_else(|| bad(format!("no element `{}` in {}", name.trim(), net.file.name)))
+        };
+        let (x, y) = (find(x)?, find(y)?);
+        let mut k = net.plotters.len() + 1;
+        while net.plotters.iter().any(|p| p.name == format!("xy-{k}")) {
+            k += 1;
+        }
+        let p = anacomp_netlist::Plotter {
+            x: net.axis(x),
+            y: net.axis(y),
+            title: net.title.clone(),
+            name: format!("xy-{k}"),
+        };
+        net.plotters.push(p);
+    }
+    Ok(())
 }
 
 /// The X-Y plotter sheets, one PNG each, in physical units.

@@ -174,6 +174,46 @@ pub struct Axis {
     pub max: f64,
 }
 
+/// The axis of a plotter that `id` drives: labelled and scaled like the
+/// channel recording the same signal, else by the output's own scale, else
+/// in machine units.
+pub fn axis_of(elements: &[Element], channels: &[Channel], id: ElementId) -> Axis {
+    let name = elements
+        .get(id.index())
+        .map(|e| e.name.clone())
+        .unwrap_or_default();
+    if let Some(c) = channels.iter().find(|c| c.signal == id) {
+        return Axis {
+            signal: id,
+            name: c.label.clone(),
+            label: format!("{} ({})", c.label, c.units),
+            max: c.max,
+        };
+    }
+    match elements.get(id.index()).and_then(|e| e.scale.clone()) {
+        Some(sc) => {
+            let var = sc.variable.unwrap_or(name);
+            let units = if sc.units.is_empty() {
+                "MU".into()
+            } else {
+                sc.units
+            };
+            Axis {
+                signal: id,
+                label: format!("{var} ({units})"),
+                name: var,
+                max: sc.max,
+            }
+        }
+        None => Axis {
+            signal: id,
+            label: format!("{name} (MU)"),
+            name,
+            max: 1.0,
+        },
+    }
+}
+
 /// An X-Y plotter: `y` against `x` through the run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Plotter {
@@ -280,6 +320,11 @@ pub enum Edge {
 impl Netlist {
     pub fn element(&self, id: ElementId) -> &Element {
         &self.elements[id.index()]
+    }
+
+    /// A plotter axis driven by `id` (see [`axis_of`]).
+    pub fn axis(&self, id: ElementId) -> Axis {
+        axis_of(&self.elements, &self.channels, id)
     }
 
     pub fn ids(&self) -> impl Iterator<Item = ElementId> + '_ {

@@ -679,45 +679,7 @@ pub fn validate(
             let (Some(x), Some(y)) = (x, y) else {
                 continue;
             };
-            let axis = |id: ElementId| -> Axis {
-                let name = elements
-                    .get(id.index())
-                    .map(|e: &Element| e.name.clone())
-                    .unwrap_or_default();
-                if let Some(c) = channels.iter().find(|c: &&Channel| c.signal == id) {
-                    return Axis {
-                        signal: id,
-                        name: c.label.clone(),
-                        label: format!("{} ({})", c.label, c.units),
-                        max: c.max,
-                    };
-                }
-                match elements
-                    .get(id.index())
-                    .and_then(|e: &Element| e.scale.clone())
-                {
-                    Some(sc) => {
-                        let var = sc.variable.unwrap_or(name);
-                        let units = if sc.units.is_empty() {
-                            "MU".into()
-                        } else {
-                            sc.units
-                        };
-                        Axis {
-                            signal: id,
-                            label: format!("{var} ({units})"),
-                            name: var,
-                            max: sc.max,
-                        }
-                    }
-                    None => Axis {
-                        signal: id,
-                        label: format!("{name} (MU)"),
-                        name,
-                        max: 1.0,
-                    },
-                }
-            };
+            let axis = |id: ElementId| axis_of(&elements, &channels, id);
             plotters.push(Plotter {
                 x: axis(x),
                 y: axis(y),
