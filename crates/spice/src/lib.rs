@@ -107,6 +107,8 @@ fn wrap(out: &mut String, head: &str, items: &[String]) {
     let _ = writeln!(out, "{line}");
 }
 
+/// The deck of `net`: its circuit, the mode relays when the modes need
+/// them, the transient over the modes and the `wrdata` of the saved signals.
 pub fn deck(net: &Netlist, o: &DeckOptions) -> Result<Deck, SpiceError> {
     if o.initial.len() != net.elements.len() {
         return Err(SpiceError::InitialLength {
