@@ -33,14 +33,20 @@ fn have_ngspice() -> bool {
         .is_ok_and(|o| o.status.success())
 }
 
-/// The comparison table's rows: (signal, Δ / peak).
-fn deviations(s: &str) -> Vec<(String, f64)> {
-    s.lines()
-        .skip_while(|l| !l.contains("Δ / peak"))
-        .skip(1)
-        .filter_map(|l| {
-            let f: Vec<&str> = l.split_whitespace().collect();
-            (f.len() == 4).then(|| (f[0].to_string(), f[3].parse().unwrap()))
+/// The comparison's rows from `--json`: (signal, difference / peak).
+fn deviations(o: &Output) -> Vec<(String, f64)> {
+    let v: serde_json::Value =
+        serde_json::from_slice(&o.stdout).unwrap_or_else(|e| panic!("not JSON ({e}): {}", text(o)));
+    assert_eq!(v["simulated"], true, "{v}");
+    v["signals"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| {
+            (
+                r["signal"].as_str().unwrap().to_string(),
+                r["relative"].as_f64().unwrap(),
+            )
         })
         .collect()
 }
@@ -138,6 +144,23 @@ fn without_ngspice_the_command_says_so_and_keeps_the_deck() {
     let s = text(&o);
     assert!(s.contains("ngspice is not installed"), "{s}");
     assert!(out.path().join("damped-oscillator.cir").exists());
+    let o = anacomp(
+        &[
+            "spice",
+            "patchboards/damped-oscillator.yaml",
+            "--out",
+            out.path().to_str().unwrap(),
+            "--run",
+            "--json",
+        ],
+        Some(""),
+    );
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["simulated"], false);
+    assert!(v["deck"]
+        .as_str()
+        .unwrap()
+        .ends_with("damped-oscillator.cir"));
 }
 
 #[test]
@@ -183,12 +206,13 @@ fn the_circuit_in_ngspice_agrees_with_anacomp() {
             "--out",
             out.path().to_str().unwrap(),
             "--run",
+            "--json",
         ];
         args.extend(extra);
         let o = anacomp(&args, None);
         assert!(o.status.success(), "{}", text(&o));
         let s = text(&o);
-        let dev = deviations(&s);
+        let dev = deviations(&o);
         assert!(dev.len() >= 5, "{s}");
         for (name, d) in &dev {
             assert!(
@@ -210,11 +234,12 @@ fn the_circuit_in_ngspice_agrees_with_anacomp() {
             "--out",
             dir.path().to_str().unwrap(),
             "--run",
+            "--json",
         ],
         None,
     );
     assert!(o.status.success(), "{}", text(&o));
-    let dev = deviations(&text(&o));
+    let dev = deviations(&o);
     assert_eq!(dev.len(), 4, "{}", text(&o));
     for (name, d) in &dev {
         assert!(
@@ -239,11 +264,12 @@ fn the_circuit_in_ngspice_agrees_with_anacomp() {
             "--out",
             dir.path().to_str().unwrap(),
             "--run",
+            "--json",
         ],
         None,
     );
     assert!(o.status.success(), "{}", text(&o));
-    let dev = deviations(&text(&o));
+    let dev = deviations(&o);
     assert_eq!(dev.len(), 3, "{}", text(&o));
     for (name, d) in &dev {
         assert!(
@@ -263,9 +289,10 @@ fn the_circuit_in_ngspice_agrees_with_anacomp() {
             "--run",
             "--open-loop-gain",
             "1e4",
+            "--json",
         ],
         None,
     );
-    let worst = deviations(&text(&o)).iter().fold(0.0f64, |m, d| m.max(d.1));
+    let worst = deviations(&o).iter().fold(0.0f64, |m, d| m.max(d.1));
     assert!(worst > 1e-4, "gain 1e4 must show its error: {worst:e}");
 }

@@ -11,6 +11,7 @@ use anacomp_run::{Integrator, Record, RunOptions};
 use anacomp_spice::{deck, read_data, DeckOptions};
 use anyhow::Context;
 use clap::Args;
+use serde::Serialize;
 
 use crate::common::{self, InputError};
 
@@ -43,6 +44,9 @@ pub struct SpiceArgs {
     /// The IC network's resistors, ohms: in IC mode an integrator settles with time constant R·C0.
     #[arg(long, default_value_t = 10.0)]
     pub ic_resistor: f64,
+    /// Print what was written and the comparison as JSON.
+    #[arg(long)]
+    pub json: bool,
 }
 
 pub fn main(a: SpiceArgs) -> anyhow::Result<ExitCode> {
@@ -142,9 +146,24 @@ pub fn main(a: SpiceArgs) -> anyhow::Result<ExitCode> {
         .with_context(|| format!("cannot create output directory {}", a.out.display()))?;
     let cir = a.out.join(format!("{stem}.cir"));
     anacomp_recorder::write_atomic(&cir, d.text.as_bytes())?;
-    println!("wrote {}", cir.display());
+    let mut summary = Summary {
+        deck: cir.display().to_string(),
+        simulated: false,
+        traces: None,
+        samples: 0,
+        signals: Vec::new(),
+    };
+    let done = |s: &Summary| -> anyhow::Result<ExitCode> {
+        if a.json {
+            println!("{}", serde_json::to_string_pretty(s)?);
+        }
+        Ok(ExitCode::SUCCESS)
+    };
+    if !a.json {
+        println!("wrote {}", cir.display());
+    }
     if !a.run {
-        return Ok(ExitCode::SUCCESS);
+        return done(&summary);
     }
 
     let data_path = a.out.join(&data_file);
@@ -164,7 +183,7 @@ pub fn main(a: SpiceArgs) -> anyhow::Result<ExitCode> {
                 cir.display(),
                 a.out.display()
             );
-            return Ok(ExitCode::SUCCESS);
+            return done(&summary);
         }
         Err(e) => return Err(e).context("starting ngspice"),
     };
@@ -228,8 +247,27 @@ pub fn main(a: SpiceArgs) -> anyhow::Result<ExitCode> {
         .map(|((l, _), c)| (l.as_str(), c.as_slice()))
         .collect();
     anacomp_recorder::write_csv(&csv, "t", &t_problem, &named)?;
+    summary.simulated = true;
+    summary.traces = Some(csv.display().to_string());
+    summary.samples = n;
+    for (j, &id) in save.iter().enumerate() {
+        let ours = run.trace(net.name(id)).expect("recorded");
+        let (mut peak, mut dev) = (0.0f64, 0.0f64);
+        for (row, &x) in rows.iter().zip(ours).take(n) {
+            peak = peak.max(x.abs());
+            dev = dev.max((row[j] / vref - x).abs());
+        }
+        summary.signals.push(SignalRow {
+            signal: net.name(id).to_string(),
+            peak,
+            max_abs_difference: dev,
+            relative: if peak > 0.0 { dev / peak } else { dev },
+        });
+    }
+    if a.json {
+        return done(&summary);
+    }
     println!("wrote {}", csv.display());
-
     println!();
     println!(
         "circuit (ngspice, R0 {} ohm, op-amp gain {:e}) against anacomp (dopri5, rtol 1e-10), {} samples over {} s:",
@@ -242,20 +280,31 @@ pub fn main(a: SpiceArgs) -> anyhow::Result<ExitCode> {
         "  {:<12} {:>10} {:>12} {:>12}",
         "signal", "peak MU", "max |Δ| MU", "Δ / peak"
     );
-    for (j, &id) in save.iter().enumerate() {
-        let ours = run.trace(net.name(id)).expect("recorded");
-        let (mut peak, mut dev) = (0.0f64, 0.0f64);
-        for (row, &x) in rows.iter().zip(ours).take(n) {
-            peak = peak.max(x.abs());
-            dev = dev.max((row[j] / vref - x).abs());
-        }
+    for r in &summary.signals {
         println!(
             "  {:<12} {:>10.4} {:>12.3e} {:>12.3e}",
-            net.name(id),
-            peak,
-            dev,
-            if peak > 0.0 { dev / peak } else { dev }
+            r.signal, r.peak, r.max_abs_difference, r.relative
         );
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// What `--json` prints.
+#[derive(Serialize)]
+struct Summary {
+    deck: String,
+    /// False when the deck was only written (no --run, or no ngspice).
+    simulated: bool,
+    traces: Option<String>,
+    samples: usize,
+    signals: Vec<SignalRow>,
+}
+
+/// One signal of the comparison, in machine units.
+#[derive(Serialize)]
+struct SignalRow {
+    signal: String,
+    peak: f64,
+    max_abs_difference: f64,
+    relative: f64,
 }
