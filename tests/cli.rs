@@ -692,5 +692,9 @@ fn run_draws_an_xy_plot_asked_for_on_the_command_line() {
         "A3,A9",
     ]);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
-    assert!(text(&o).contains("no element `A9`"), "{}", text(&o));
+    assert!(
+        text(&o).contains("no element `A9`") && text(&o).contains("did you mean `A"),
+        "{}",
+        text(&o)
+    );
 }

@@ -251,8 +251,14 @@ fn add_plotters(net: &mut Netlist, specs: &[String]) -> anyhow::Result<()> {
             .split_once(',')
             .ok_or_else(|| bad("give two element ids, X,Y".into()))?;
         let find = |name: &str| {
-            net.find(name.trim())
-                .ok_or_else(|| bad(format!("no element `{}` in {}", name.trim(), net.file.name)))
+            let name = name.trim();
+            net.find(name).ok_or_else(|| {
+                let hint = net
+                    .nearest_name(name)
+                    .map(|n| format!("; did you mean `{n}`?"))
+                    .unwrap_or_default();
+                bad(format!("no element `{name}` in {}{hint}", net.file.name))
+            })
         };
         let (x, y) = (find(x)?, find(y)?);
         let mut k = net.plotters.len() + 1;

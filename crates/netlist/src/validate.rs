@@ -1057,6 +1057,13 @@ fn fmt_list(xs: &[f64]) -> String {
 }
 
 /// The closest name by edit distance, if it is close enough to be a typo.
+impl Netlist {
+    /// The element id closest to a mistyped `name`, for "did you mean" hints.
+    pub fn nearest_name(&self, name: &str) -> Option<&str> {
+        nearest(name, self.elements.iter().map(|e| e.name.as_str()))
+    }
+}
+
 fn nearest<'a>(name: &str, candidates: impl Iterator<Item = &'a str>) -> Option<&'a str> {
     let mut best: Option<(usize, &str)> = None;
     for c in candidates {
