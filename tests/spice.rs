@@ -222,6 +222,8 @@ fn the_circuit_in_ngspice_agrees_with_anacomp() {
         }
         let csv = std::fs::read_to_string(out.path().join("spice-traces.csv")).unwrap();
         assert_eq!(csv.lines().count(), 1002, "header and 1001 samples");
+        let png = std::fs::read(out.path().join("spice-traces.png")).unwrap();
+        assert_eq!(&png[..4], b"\x89PNG");
     }
     // IC, OP, HOLD, OP, IC, OP through the relays. Measured: worst 3.7e-7.
     let dir = tempfile::tempdir().unwrap();

@@ -150,6 +150,7 @@ pub fn main(a: SpiceArgs) -> anyhow::Result<ExitCode> {
         deck: cir.display().to_string(),
         simulated: false,
         traces: None,
+        chart: None,
         samples: 0,
         signals: Vec::new(),
     };
@@ -229,26 +230,69 @@ pub fn main(a: SpiceArgs) -> anyhow::Result<ExitCode> {
     }
 
     // The circuit's traces in physical units, like traces.csv.
-    let labels: Vec<(String, f64)> = save
+    struct Pen<'a> {
+        label: String,
+        units: &'a str,
+        max: f64,
+        per_division: Option<f64>,
+    }
+    let pens: Vec<Pen> = save
         .iter()
         .map(|&id| match net.channels.iter().find(|c| c.signal == id) {
-            Some(c) => (c.label.clone(), c.max),
-            None => (net.name(id).to_string(), 1.0),
+            Some(c) => Pen {
+                label: c.label.clone(),
+                units: &c.units,
+                max: c.max,
+                per_division: c.per_division,
+            },
+            None => Pen {
+                label: net.name(id).to_string(),
+                units: "MU",
+                max: 1.0,
+                per_division: None,
+            },
         })
         .collect();
     let cols: Vec<Vec<f64>> = (0..save.len())
-        .map(|j| rows.iter().map(|r| r[j] / vref * labels[j].1).collect())
+        .map(|j| rows.iter().map(|r| r[j] / vref * pens[j].max).collect())
         .collect();
     let t_problem: Vec<f64> = t_sp.iter().map(|t| t / cfg.time_scale).collect();
     let csv = a.out.join("spice-traces.csv");
-    let named: Vec<(&str, &[f64])> = labels
+    let named: Vec<(&str, &[f64])> = pens
         .iter()
         .zip(&cols)
-        .map(|((l, _), c)| (l.as_str(), c.as_slice()))
+        .map(|(p, c)| (p.label.as_str(), c.as_slice()))
         .collect();
     anacomp_recorder::write_csv(&csv, "t", &t_problem, &named)?;
+    // The circuit's own recorder chart, lanes as in traces.png.
+    let png = a.out.join("spice-traces.png");
+    let subtitle = format!(
+        "the circuit in ngspice: R0 {} ohm, op-amp gain {:e}",
+        a.r0, a.open_loop_gain
+    );
+    anacomp_recorder::write_strip_chart(
+        &png,
+        &anacomp_recorder::StripChart {
+            title: &net.title,
+            subtitle: Some(&subtitle),
+            time: &t_problem,
+            time_label: "time, s",
+            channels: pens
+                .iter()
+                .zip(&cols)
+                .map(|(p, c)| anacomp_recorder::Channel {
+                    label: &p.label,
+                    units: p.units,
+                    values: c,
+                    full_scale: p.per_division.map(|d| 5.0 * d).unwrap_or(p.max),
+                    per_division: p.per_division,
+                })
+                .collect(),
+        },
+    )?;
     summary.simulated = true;
     summary.traces = Some(csv.display().to_string());
+    summary.chart = Some(png.display().to_string());
     summary.samples = n;
     for (j, &id) in save.iter().enumerate() {
         let ours = run.trace(net.name(id)).expect("recorded");
@@ -267,7 +311,7 @@ pub fn main(a: SpiceArgs) -> anyhow::Result<ExitCode> {
     if a.json {
         return done(&summary);
     }
-    println!("wrote {}", csv.display());
+    println!("wrote {}, {}", csv.display(), png.display());
     println!();
     println!(
         "circuit (ngspice, R0 {} ohm, op-amp gain {:e}) against anacomp (dopri5, rtol 1e-10), {} samples over {} s:",
@@ -296,6 +340,7 @@ struct Summary {
     /// False when the deck was only written (no --run, or no ngspice).
     simulated: bool,
     traces: Option<String>,
+    chart: Option<String>,
     samples: usize,
     signals: Vec<SignalRow>,
 }
