@@ -52,6 +52,9 @@ pub fn dot(net: &Netlist) -> String {
         d,
         "  edge [fontname=\"DejaVu Sans\", fontsize=9, arrowsize=0.6];"
     );
+    // Nodes grouped by the equation they serve, one frame each, as the
+    // report's diagrams group the amplifiers of one equation.
+    let mut groups: Vec<(Option<String>, Vec<String>)> = Vec::new();
     for e in &net.elements {
         let var = e
             .scale
@@ -126,13 +129,37 @@ pub fn dot(net: &Netlist) -> String {
         .flatten()
         .collect::<Vec<_>>()
         .join(" — ");
-        let _ = writeln!(
-            d,
-            "  \"{}\" [shape={shape}, label=\"{label}\", tooltip=\"{}\"{}{extra}];",
+        let line = format!(
+            "\"{}\" [shape={shape}, label=\"{label}\", tooltip=\"{}\"{}{extra}];",
             esc(&e.name),
             esc(&tooltip),
             if extra.is_empty() { "" } else { ", " }
         );
+        let eq = e.provenance.equation.clone();
+        match groups.iter_mut().find(|g| g.0 == eq) {
+            Some(g) => g.1.push(line),
+            None => groups.push((eq, vec![line])),
+        }
+    }
+    for (k, (eq, lines)) in groups.iter().enumerate() {
+        match eq {
+            Some(eq) => {
+                let _ = writeln!(
+                    d,
+                    "  subgraph cluster_{k} {{\n    label=\"{}\"; labeljust=l; style=rounded; color=\"#b0a890\"; fontsize=12;",
+                    esc(eq)
+                );
+                for l in lines {
+                    let _ = writeln!(d, "    {l}");
+                }
+                let _ = writeln!(d, "  }}");
+            }
+            None => {
+                for l in lines {
+                    let _ = writeln!(d, "  {l}");
+                }
+            }
+        }
     }
     for e in &net.elements {
         let to = esc(&e.name);
