@@ -179,6 +179,34 @@ fn bad_spice_options_are_usage_errors() {
     assert!(text(&o).contains("r0 must be positive"), "{}", text(&o));
 }
 
+/// Writes `patch_text` as a patch, simulates it in ngspice and checks every one of
+/// its `signals` against anacomp to `tol` of the signal's peak.
+fn circuit_agrees(name: &str, patch_text: &str, signals: usize, tol: f64) {
+    let dir = tempfile::tempdir().unwrap();
+    let patch = dir.path().join(format!("{name}.yaml"));
+    std::fs::write(&patch, patch_text).unwrap();
+    let o = anacomp(
+        &[
+            "spice",
+            patch.to_str().unwrap(),
+            "--out",
+            dir.path().to_str().unwrap(),
+            "--run",
+            "--json",
+        ],
+        None,
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    let dev = deviations(&o);
+    assert_eq!(dev.len(), signals, "{}", text(&o));
+    for (signal, d) in &dev {
+        assert!(
+            *d < tol,
+            "{name} patch: {signal} deviates {d:e} of its peak (tol {tol:e})"
+        );
+    }
+}
+
 #[test]
 fn the_circuit_in_ngspice_agrees_with_anacomp() {
     if !have_ngspice() {
@@ -226,59 +254,15 @@ fn the_circuit_in_ngspice_agrees_with_anacomp() {
         assert_eq!(&png[..4], b"\x89PNG");
     }
     // IC, OP, HOLD, OP, IC, OP through the relays. Measured: worst 3.7e-7.
-    let dir = tempfile::tempdir().unwrap();
-    let patch = dir.path().join("modes.yaml");
-    std::fs::write(&patch, MODES).unwrap();
-    let o = anacomp(
-        &[
-            "spice",
-            patch.to_str().unwrap(),
-            "--out",
-            dir.path().to_str().unwrap(),
-            "--run",
-            "--json",
-        ],
-        None,
-    );
-    assert!(o.status.success(), "{}", text(&o));
-    let dev = deviations(&o);
-    assert_eq!(dev.len(), 4, "{}", text(&o));
-    for (name, d) in &dev {
-        assert!(
-            *d < 1e-5,
-            "modes patch: {name} deviates {d:e} of its peak (tol 1e-5)"
-        );
-    }
-
+    circuit_agrees("modes", MODES, 4, 1e-5);
     // Noise: anacomp's held sequence as a PWL source, a time base, a signal
     // that reads the noise directly. Measured: worst 1.7e-6 of peak.
-    let dir = tempfile::tempdir().unwrap();
-    let patch = dir.path().join("noise.yaml");
-    std::fs::write(
-        &patch,
+    circuit_agrees(
+        "noise",
         "title: noise through a lag\nmachine: { preset: er1193 }\nelements:\n  - {id: W, kind: noise, intensity: 0.02, seed: 4}\n  - {id: X, kind: integrator, inputs: [{from: W}, {from: P}]}\n  - {id: P, kind: pot, setting: 0.5, input: X}\n  - {id: S, kind: summer, inputs: [{from: X}, {from: W}]}\n  - {id: T, kind: timebase, rate: 0.1}\nrecorder:\n  channels:\n    - {signal: X, label: X, units: MU, max: 1}\n    - {signal: S, label: S, units: MU, max: 1}\n    - {signal: T, label: T, units: MU, max: 1}\nrun: {noise_clock: 0.01, sample: 0.01, modes: [{mode: op, duration: 5}]}\n",
-    )
-    .unwrap();
-    let o = anacomp(
-        &[
-            "spice",
-            patch.to_str().unwrap(),
-            "--out",
-            dir.path().to_str().unwrap(),
-            "--run",
-            "--json",
-        ],
-        None,
+        3,
+        1e-5,
     );
-    assert!(o.status.success(), "{}", text(&o));
-    let dev = deviations(&o);
-    assert_eq!(dev.len(), 3, "{}", text(&o));
-    for (name, d) in &dev {
-        assert!(
-            *d < 1e-5,
-            "noise patch: {name} deviates {d:e} of its peak (tol 1e-5)"
-        );
-    }
 
     // A finite open-loop gain shows: 1e4 leaves errors of order 1e-4.
     let out = tempfile::tempdir().unwrap();
