@@ -659,38 +659,27 @@ fn sweeping_a_coefficient_resets_only_the_pots_that_use_it() {
 fn run_draws_an_xy_plot_asked_for_on_the_command_line() {
     let out = tempfile::tempdir().unwrap();
     let dir = out.path().to_str().unwrap();
+    let with_xy = |spec: &str| {
+        anacomp(&[
+            "run",
+            "patchboards/damped-oscillator.yaml",
+            "--out",
+            dir,
+            "--xy",
+            spec,
+        ])
+    };
     // The damped oscillator has its own plotter (phase.png); --xy adds xy-2.
-    let o = anacomp(&[
-        "run",
-        "patchboards/damped-oscillator.yaml",
-        "--out",
-        dir,
-        "--xy",
-        "A3,A2",
-    ]);
+    let o = with_xy("A3,A2");
     assert!(o.status.success(), "{}", text(&o));
     for f in ["phase.png", "xy-2.png"] {
         let png = std::fs::read(out.path().join(f)).unwrap();
         assert_eq!(&png[..4], b"\x89PNG", "{f}");
     }
-    let o = anacomp(&[
-        "run",
-        "patchboards/damped-oscillator.yaml",
-        "--out",
-        dir,
-        "--xy",
-        "A3",
-    ]);
+    let o = with_xy("A3");
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
     assert!(text(&o).contains("give two element ids"), "{}", text(&o));
-    let o = anacomp(&[
-        "run",
-        "patchboards/damped-oscillator.yaml",
-        "--out",
-        dir,
-        "--xy",
-        "A3,A9",
-    ]);
+    let o = with_xy("A3,A9");
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
     assert!(
         text(&o).contains("no element `A9`") && text(&o).contains("did you mean `A"),
