@@ -186,11 +186,13 @@ impl Watch {
                 t_prev + (t - t_prev) * (self.threshold - p) / (a - p)
             };
             self.latched[i] = Some(tc);
-            // Several outputs may cross in one step: the halt names the earliest.
+            // Several outputs may cross in one step: the halt names the earliest,
+            // and of a tie (an inverter and its source) the one listed first,
+            // whatever order the outputs were looked at in.
             if !*new
-                || self
-                    .first_new
-                    .is_some_and(|j| self.latched[j].is_some_and(|tj| tc < tj))
+                || self.first_new.is_some_and(|j| {
+                    self.latched[j].is_some_and(|tj| tc < tj || (tc == tj && i < j))
+                })
             {
                 self.first_new = Some(i);
             }

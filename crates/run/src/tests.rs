@@ -548,6 +548,25 @@ fn matrix_path_handles_modes_short_steps_off_grid_ticks_and_overloads() {
 }
 
 #[test]
+fn a_tie_at_the_halt_names_the_output_listed_first_on_both_paths() {
+    // N = −X crosses the limit at the very instant X does. N is listed first, so
+    // the halt names N on both paths, though the matrix path looks at the state
+    // X before the other outputs.
+    let body = "elements:\n  - {id: N, kind: inverter, inputs: [{from: X}]}\n  - {id: X, kind: integrator, ic: 0.1, inputs: [{from: N}]}\n";
+    let ((n1, p1), (n2, p2)) = both_paths(body);
+    let opts = RunOptions {
+        halt_on_overload: true,
+        ..all(Integrator::Rk4 { dt: 0.01 }, 5.0)
+    };
+    for (net, prog) in [(&n1, &p1), (&n2, &p2)] {
+        match run(net, prog, &opts).unwrap().stop {
+            StopReason::HaltedOnOverload { element, .. } => assert_eq!(element, "N"),
+            s => panic!("expected a halt, got {s:?}"),
+        }
+    }
+}
+
+#[test]
 fn matrix_path_stops_on_a_non_finite_state() {
     // x' = 10 x from 0.1 overflows near t = ln(1.8e309)/10 = 71.2. Both paths stop
     // with an error naming X; the stage-wise path can stop a few steps sooner,
