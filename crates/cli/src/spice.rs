@@ -91,6 +91,15 @@ pub fn main(a: SpiceArgs) -> anyhow::Result<ExitCode> {
         .filter(|&id| matches!(net.element(id).kind, ElementKind::Noise { .. }))
         .collect();
     let ticks = (t_stop / cfg.noise_clock).ceil() as u64 + 1;
+    if a.run && !noise_ids.is_empty() && ticks > 20_000 && !a.json {
+        // Each held value is two breakpoints for the simulator: 10,000 took
+        // ngspice about 25 s here.
+        eprintln!(
+            "note: {} held noise values per generator; ngspice may take minutes \
+             (a longer noise_clock or a shorter --until is quicker)",
+            ticks
+        );
+    }
     let mut noise: Vec<(ElementId, Vec<f64>)> = noise_ids
         .iter()
         .map(|&id| (id, Vec::with_capacity(ticks as usize)))
