@@ -293,12 +293,36 @@ impl Program {
         // one pass over [y; u] gives the new state and everything the overload
         // watch needs (a state is its own output).
         let is_state: std::collections::HashSet<u32> = self.states.iter().map(|s| s.0).collect();
-        let extra: Vec<u32> = self
-            .amplifiers
-            .iter()
-            .copied()
-            .filter(|s| !is_state.contains(s))
-            .collect();
+        // An inverter of an amplifier is minus that amplifier exactly: it needs
+        // no row of its own, the watch reads its source with the sign turned.
+        let mut inverts: std::collections::HashMap<u32, u32> = Default::default();
+        for op in &self.tape {
+            if let crate::compile::Op::Lin { out, start, end } = *op {
+                if let [t] = &self.terms[start as usize..end as usize] {
+                    if t.coef == -1.0 {
+                        inverts.insert(out, t.src);
+                    }
+                }
+            }
+        }
+        let mut extra: Vec<u32> = Vec::new();
+        let mut mirrors: Vec<(u32, u32)> = Vec::new();
+        let amplifier: std::collections::HashSet<u32> = self.amplifiers.iter().copied().collect();
+        for &s in self.amplifiers.iter().filter(|s| !is_state.contains(s)) {
+            match inverts.get(&s) {
+                Some(&src) if amplifier.contains(&src) => mirrors.push((s, src)),
+                _ => extra.push(s),
+            }
+        }
+        // A mirror's source must have a place in the buffer, a state or a row;
+        // minus a mirror gets a row of its own.
+        mirrors.retain(|&(m, src)| {
+            let ok = is_state.contains(&src) || extra.contains(&src);
+            if !ok {
+                extra.push(m);
+            }
+            ok
+        });
         let ne = extra.len();
         let mut c = nalgebra::DMatrix::<f64>::zeros(ne, n);
         let mut d = nalgebra::DMatrix::<f64>::zeros(ne, wu);
@@ -333,6 +357,7 @@ impl Program {
             wu,
             h,
             extra,
+            mirrors,
             step: Packed::from_col_major(&full, rows, cols),
         })
     }
@@ -609,8 +634,10 @@ pub struct LtiRk4 {
     /// Width of the input vector [1, noise…].
     pub wu: usize,
     pub h: f64,
-    /// Slots of the amplifiers that are not states, in buffer order.
+    /// Slots of the amplifiers that are not states and get a row, in buffer order.
     pub extra: Vec<u32>,
+    /// (inverter, source): amplifiers that are minus a state or a row.
+    pub mirrors: Vec<(u32, u32)>,
     /// [M K; CM CK+D] over [y; u].
     step: Packed,
 }

@@ -210,10 +210,12 @@ struct LtiBuffers {
     /// Peak |value| per buffer position; `f64::MAX` where nothing is watched
     /// (inputs, states that are not amplifiers), so only NaN or ∞ trips it.
     zpeak: Vec<f64>,
-    /// Watch index → buffer position.
+    /// Watch index → buffer position, and the sign its value has there (−1
+    /// for an inverter read from its source's place).
     pos: Vec<usize>,
-    /// Buffer position → watch index (`usize::MAX`: not watched).
-    watch_of: Vec<usize>,
+    sign: Vec<f64>,
+    /// Buffer position → the watch indices (and signs) that read it.
+    watchers: Vec<Vec<(usize, f64)>>,
 }
 
 impl LtiBuffers {
@@ -225,11 +227,21 @@ impl LtiBuffers {
         for (j, &s) in l.extra.iter().enumerate() {
             at[s as usize] = l.extra_at() + j;
         }
-        let pos: Vec<usize> = watch.slots.iter().map(|&s| at[s as usize]).collect();
+        let mut sign = vec![1.0; watch.slots.len()];
+        let mut pos = Vec::with_capacity(watch.slots.len());
+        for (i, &s) in watch.slots.iter().enumerate() {
+            match l.mirrors.iter().find(|m| m.0 == s) {
+                Some(&(_, src)) => {
+                    pos.push(at[src as usize]);
+                    sign[i] = -1.0;
+                }
+                None => pos.push(at[s as usize]),
+            }
+        }
         debug_assert!(pos.iter().all(|&p| p < l.buf_len()));
-        let mut watch_of = vec![usize::MAX; l.buf_len()];
+        let mut watchers = vec![Vec::new(); l.buf_len()];
         for (i, &p) in pos.iter().enumerate() {
-            watch_of[p] = i;
+            watchers[p].push((i, sign[i]));
         }
         let mut b = vec![0.0; l.buf_len()];
         b[l.u_at()] = 1.0;
@@ -238,7 +250,8 @@ impl LtiBuffers {
             cur: 0,
             zpeak: vec![f64::MAX; l.buf_len()],
             pos,
-            watch_of,
+            sign,
+            watchers,
         }
     }
 
@@ -252,8 +265,9 @@ impl LtiBuffers {
             b[ea + j] = ws.values[s as usize];
         }
         self.set_inputs(prog, l, ws);
+        self.zpeak.fill(f64::MAX);
         for (i, &p) in self.pos.iter().enumerate() {
-            self.zpeak[p] = watch.peak[i];
+            self.zpeak[p] = self.zpeak[p].min(watch.peak[i]);
         }
     }
 
@@ -573,10 +587,21 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
                             // Only an output past its peak can set a peak or latch.
                             let mut latched = false;
                             for (j, (x, p)) in now.iter().zip(lb.zpeak.iter_mut()).enumerate() {
-                                let i = lb.watch_of[j];
-                                if past(*x, *p) && i != usize::MAX {
-                                    watch.observe_one(i, *x, prev[j], t0, t, false, &mut latched);
-                                    *p = watch.peak[i];
+                                if past(*x, *p) {
+                                    let mut least = f64::MAX;
+                                    for &(i, sg) in &lb.watchers[j] {
+                                        watch.observe_one(
+                                            i,
+                                            sg * x,
+                                            sg * prev[j],
+                                            t0,
+                                            t,
+                                            false,
+                                            &mut latched,
+                                        );
+                                        least = least.min(watch.peak[i]);
+                                    }
+                                    *p = least;
                                 }
                             }
                             if latched && opts.halt_on_overload {
@@ -593,8 +618,8 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
                     }
                     let now = &lb.bufs[lb.cur];
                     y.copy_from_slice(&now[..n]);
-                    for (p, &i) in watch.prev.iter_mut().zip(&lb.pos) {
-                        *p = now[i];
+                    for ((p, &i), sg) in watch.prev.iter_mut().zip(&lb.pos).zip(&lb.sign) {
+                        *p = sg * now[i];
                     }
                     t = t_end;
                     continue 'modes;

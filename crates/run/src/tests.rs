@@ -521,9 +521,16 @@ fn matrix_path_handles_modes_short_steps_off_grid_ticks_and_overloads() {
     // A slowly growing oscillation (it overloads near t = 4) driven by noise whose
     // clock (0.025) is off the step grid (0.01), through IC, OP, HOLD, OP segments
     // whose lengths are not whole steps, sampled off the step grid (0.037) so the
-    // Hermite slopes are used. Both paths must report the same run to rounding.
-    let body = "elements:\n  - {id: W, kind: noise, intensity: 0.01, seed: 5}\n  - {id: A, kind: integrator, ic: 0.2, inputs: [{from: B}, {from: W}]}\n  - {id: PG, kind: pot, setting: 0.15, input: A}\n  - {id: B, kind: integrator, inputs: [{from: C, gain: 4}]}\n  - {id: C, kind: summer, inputs: [{from: A}, {from: PG}]}\n  - {id: S, kind: summer, inputs: [{from: A}, {from: B}]}\nrun:\n  noise_clock: 0.025\n  modes: [{mode: ic, duration: 0.5}, {mode: op, duration: 1.234}, {mode: hold, duration: 0.3}, {mode: op, duration: 5.0055}]\n";
+    // Hermite slopes are used. Two inverters (of a state and of a summer) are
+    // read from their sources on the matrix path. Both paths must report the
+    // same run to rounding.
+    let body = "elements:\n  - {id: W, kind: noise, intensity: 0.01, seed: 5}\n  - {id: A, kind: integrator, ic: 0.2, inputs: [{from: B}, {from: W}]}\n  - {id: PG, kind: pot, setting: 0.15, input: A}\n  - {id: B, kind: integrator, inputs: [{from: C, gain: 4}]}\n  - {id: C, kind: summer, inputs: [{from: A}, {from: PG}]}\n  - {id: S, kind: summer, inputs: [{from: A}, {from: B}]}\n  - {id: NS, kind: inverter, inputs: [{from: S}]}\n  - {id: NA, kind: inverter, inputs: [{from: A}]}\nrun:\n  noise_clock: 0.025\n  modes: [{mode: ic, duration: 0.5}, {mode: op, duration: 1.234}, {mode: hold, duration: 0.3}, {mode: op, duration: 5.0055}]\n";
     let ((n1, p1), (n2, p2)) = both_paths(body);
+    assert_eq!(
+        p1.lti_rk4(0.01).unwrap().mirrors.len(),
+        2,
+        "NS and NA are mirrors"
+    );
     for halt in [false, true] {
         for sample in [0.05, 0.037] {
             let opts = RunOptions {
@@ -542,7 +549,7 @@ fn matrix_path_handles_modes_short_steps_off_grid_ticks_and_overloads() {
                 "{:?}",
                 a.stop
             );
-            assert_same_run(&a, &b, &["A", "B", "C", "S", "PG", "W"]);
+            assert_same_run(&a, &b, &["A", "B", "C", "S", "PG", "W", "NS", "NA"]);
         }
     }
 }
