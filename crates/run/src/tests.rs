@@ -429,11 +429,20 @@ proptest! {
         let (n2, p2) = compile_lines(&shuffled);
         let a = run(&n1, &p1, &opts).unwrap();
         let b = run(&n2, &p2, &opts).unwrap();
+        // Random gains make some patches unstable, and a run that grows past
+        // 100 MU (a hundred times overload) is rounding on rounding: a summer
+        // reading the difference of two states at 1e9, or 10·E1 + E3 with both
+        // at 1e78 and the 8 between them lost (the saved cases in
+        // proptest-regressions). The machine would have stopped long before;
+        // the property is about runs it could make.
+        let peak = a.traces.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+        prop_assume!(peak < 100.0);
         for (slot, name) in &a.signals {
             let ta = &a.traces[*slot as usize];
             let tb = b.trace(name).unwrap();
-            // Equal up to rounding: the folded linear form sums in column order,
-            // which follows the listing (1e-12 relative, against ~1e-16 rounding).
+            // Equal up to rounding: the folded linear form and the RK4 matrix
+            // sum in column order, which follows the listing (1e-12 relative,
+            // against ~1e-16 rounding).
             for (x, y) in ta.iter().zip(tb) {
                 prop_assert!((x - y).abs() <= 1e-12 * x.abs().max(1.0), "{}: {} vs {}", name, x, y);
             }
