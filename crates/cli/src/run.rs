@@ -317,6 +317,44 @@ fn write_traces(
     csv: &Path,
     png: bool,
 ) -> anyhow::Result<()> {
+    let names: Vec<&str> = run.signals.iter().map(|(_, n)| n.as_str()).collect();
+    let traces: Vec<&[f64]> = run.traces.iter().map(|t| t.as_slice()).collect();
+    let subtitle = format!(
+        "{}{}",
+        net.source
+            .as_deref()
+            .map(|s| format!("{s} — "))
+            .unwrap_or_default(),
+        match &run.stop {
+            StopReason::Completed { time } => format!("run to t = {time} s"),
+            StopReason::HaltedOnOverload { time, element } =>
+                format!("HALTED on overload of {element} at t = {time:.4} s"),
+        }
+    );
+    let png = png.then(|| (csv.with_file_name("traces.png"), subtitle));
+    write_recording(
+        net,
+        &run.time,
+        &names[..n_chart],
+        &traces[..n_chart],
+        csv,
+        png.as_ref().map(|(p, s)| (p.as_path(), s.as_str())),
+    )
+}
+
+/// The recorder's output of some traces in machine units: the CSV (column
+/// `t`, then one per signal in physical units) and, with a path and a
+/// subtitle, the strip chart. With recorder channels, `traces` follow the
+/// channels and take their labels and scales; without, `names` label them in
+/// machine units.
+pub fn write_recording(
+    net: &Netlist,
+    time: &[f64],
+    names: &[&str],
+    traces: &[&[f64]],
+    csv: &Path,
+    png: Option<(&Path, &str)>,
+) -> anyhow::Result<()> {
     struct Col {
         label: String,
         units: String,
@@ -325,22 +363,21 @@ fn write_traces(
         values: Vec<f64>,
     }
     let cols: Vec<Col> = if net.channels.is_empty() {
-        run.signals
+        names
             .iter()
-            .zip(&run.traces)
-            .take(n_chart)
-            .map(|((_, name), tr)| Col {
-                label: name.clone(),
+            .zip(traces)
+            .map(|(name, tr)| Col {
+                label: name.to_string(),
                 units: "MU".into(),
                 max: 1.0,
                 per_div: None,
-                values: tr.clone(),
+                values: tr.to_vec(),
             })
             .collect()
     } else {
         net.channels
             .iter()
-            .zip(&run.traces)
+            .zip(traces)
             .map(|(c, tr)| Col {
                 label: c.label.clone(),
                 units: c.units.clone(),
@@ -354,24 +391,12 @@ fn write_traces(
         .iter()
         .map(|c| (c.label.as_str(), c.values.as_slice()))
         .collect();
-    anacomp_recorder::write_csv(csv, "t", &run.time, &columns)?;
-    if png {
-        let subtitle = format!(
-            "{}{}",
-            net.source
-                .as_deref()
-                .map(|s| format!("{s} — "))
-                .unwrap_or_default(),
-            match &run.stop {
-                StopReason::Completed { time } => format!("run to t = {time} s"),
-                StopReason::HaltedOnOverload { time, element } =>
-                    format!("HALTED on overload of {element} at t = {time:.4} s"),
-            }
-        );
+    anacomp_recorder::write_csv(csv, "t", time, &columns)?;
+    if let Some((png, subtitle)) = png {
         let chart = anacomp_recorder::StripChart {
             title: &net.title,
-            subtitle: Some(&subtitle),
-            time: &run.time,
+            subtitle: Some(subtitle),
+            time,
             time_label: "time, s",
             channels: cols
                 .iter()
@@ -386,7 +411,7 @@ fn write_traces(
                 })
                 .collect(),
         };
-        anacomp_recorder::write_strip_chart(&csv.with_file_name("traces.png"), &chart)?;
+        anacomp_recorder::write_strip_chart(png, &chart)?;
     }
     Ok(())
 }

@@ -238,66 +238,27 @@ pub fn main(a: SpiceArgs) -> anyhow::Result<ExitCode> {
         }
     }
 
-    // The circuit's traces in physical units, like traces.csv.
-    struct Pen<'a> {
-        label: String,
-        units: &'a str,
-        max: f64,
-        per_division: Option<f64>,
-    }
-    let pens: Vec<Pen> = save
-        .iter()
-        .map(|&id| match net.channels.iter().find(|c| c.signal == id) {
-            Some(c) => Pen {
-                label: c.label.clone(),
-                units: &c.units,
-                max: c.max,
-                per_division: c.per_division,
-            },
-            None => Pen {
-                label: net.name(id).to_string(),
-                units: "MU",
-                max: 1.0,
-                per_division: None,
-            },
-        })
+    // The circuit's traces as anacomp's recorder writes traces.csv and
+    // traces.png (`save` is the channels' signals, or the amplifiers).
+    let mu: Vec<Vec<f64>> = (0..save.len())
+        .map(|j| rows.iter().map(|r| r[j] / vref).collect())
         .collect();
-    let cols: Vec<Vec<f64>> = (0..save.len())
-        .map(|j| rows.iter().map(|r| r[j] / vref * pens[j].max).collect())
-        .collect();
+    let names: Vec<&str> = save.iter().map(|&id| net.name(id)).collect();
+    let traces: Vec<&[f64]> = mu.iter().map(|t| t.as_slice()).collect();
     let t_problem: Vec<f64> = t_sp.iter().map(|t| t / cfg.time_scale).collect();
     let csv = a.out.join("spice-traces.csv");
-    let named: Vec<(&str, &[f64])> = pens
-        .iter()
-        .zip(&cols)
-        .map(|(p, c)| (p.label.as_str(), c.as_slice()))
-        .collect();
-    anacomp_recorder::write_csv(&csv, "t", &t_problem, &named)?;
-    // The circuit's own recorder chart, lanes as in traces.png.
     let png = a.out.join("spice-traces.png");
     let subtitle = format!(
         "the circuit in ngspice: R0 {} ohm, op-amp gain {:e}",
         a.r0, a.open_loop_gain
     );
-    anacomp_recorder::write_strip_chart(
-        &png,
-        &anacomp_recorder::StripChart {
-            title: &net.title,
-            subtitle: Some(&subtitle),
-            time: &t_problem,
-            time_label: "time, s",
-            channels: pens
-                .iter()
-                .zip(&cols)
-                .map(|(p, c)| anacomp_recorder::Channel {
-                    label: &p.label,
-                    units: p.units,
-                    values: c,
-                    full_scale: p.per_division.map(|d| 5.0 * d).unwrap_or(p.max),
-                    per_division: p.per_division,
-                })
-                .collect(),
-        },
+    crate::run::write_recording(
+        net,
+        &t_problem,
+        &names,
+        &traces,
+        &csv,
+        Some((&png, &subtitle)),
     )?;
     summary.simulated = true;
     summary.traces = Some(csv.display().to_string());
