@@ -66,6 +66,17 @@ fn nonlinear(element: &str, why: impl Into<String>) -> AdjointError {
     }
 }
 
+/// Why a switching element on the signal path has no adjoint, naming its kind.
+fn switching_refusal(kind: ElementKind) -> String {
+    format!(
+        "it is a {} on the signal path, a switching element: its output jumps at events \
+         that depend on the signal, so the system has no impulse response and no weighting \
+         function. The adjoint method needs a linear path; replace it by an equivalent gain \
+         (statistical linearization) or take it out of the path from the input to the output",
+        kind.noun()
+    )
+}
+
 /// The adjoint being built: what is known of the original and what has been
 /// emitted so far.
 pub(crate) struct Builder<'a> {
@@ -249,6 +260,9 @@ impl<'a> Builder<'a> {
                         format!("a {} driven by the signal is nonlinear", e.kind().noun()),
                     ))
                 }
+                Part::Comparator { .. } => {
+                    return Err(nonlinear(&e.name, switching_refusal(e.kind())));
+                }
                 Part::Multiplier { a, b } => {
                     let (fa, fb) = (fwd[a.index()], fwd[b.index()]);
                     if fa && fb {
@@ -301,6 +315,15 @@ impl<'a> Builder<'a> {
                 }
                 Part::Noise { .. } => {
                     return Err(nonlinear(self.name(c), "a noise source drives a coefficient"))
+                }
+                Part::Comparator { .. } => {
+                    return Err(nonlinear(
+                        self.name(c),
+                        format!(
+                            "a {} in a coefficient network holds an output that depends on its history, which the backward run cannot reproduce",
+                            self.part(c).kind().noun()
+                        ),
+                    ))
                 }
                 Part::Summer { .. }
                 | Part::Inverter { .. }
@@ -372,6 +395,7 @@ impl<'a> Builder<'a> {
                 // A function generator in R is refused by `check_linear`; sources
                 // read nothing, so they are never consumers.
                 Part::Function { .. }
+                | Part::Comparator { .. }
                 | Part::Noise { .. }
                 | Part::Reference { .. }
                 | Part::TimeBase { .. } => {}
@@ -592,8 +616,8 @@ impl<'a> Builder<'a> {
                 }
                 Part::Inverter { input } => spec.inputs = Some(Sp::new(vec![plain(input)])),
                 Part::Multiplier { a, b } => spec.inputs = Some(Sp::new(vec![plain(a), plain(b)])),
-                // `coefficient_networks` refuses both.
-                Part::Integrator { .. } | Part::Noise { .. } => {
+                // `coefficient_networks` refuses them.
+                Part::Integrator { .. } | Part::Noise { .. } | Part::Comparator { .. } => {
                     return Err(nonlinear(&o.name, "its state cannot be run backward"))
                 }
             }
@@ -985,6 +1009,6 @@ fn coefficient_value(net: &Netlist, c: usize, t: f64) -> f64 {
         Part::Inverter { input } => -v(input),
         Part::Multiplier { a, b } => v(a) * v(b),
         // Refused in coefficient networks.
-        Part::Integrator { .. } | Part::Noise { .. } => 0.0,
+        Part::Integrator { .. } | Part::Noise { .. } | Part::Comparator { .. } => 0.0,
     }
 }

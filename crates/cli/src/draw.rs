@@ -122,6 +122,17 @@ pub fn dot(net: &Netlist) -> String {
                 "",
             ),
             Part::TimeBase { .. } => ("box", format!("t {}", esc(&e.name)), "style=dashed"),
+            // The comparator symbol: a pentagon pointing right (a triangle
+            // with a flat tip) carrying the relay's step and its band.
+            Part::Comparator { hysteresis, .. } => (
+                "house",
+                if *hysteresis > 0.0 {
+                    format!("⎍ {}\n±{}", esc(&e.name), dial(*hysteresis))
+                } else {
+                    format!("⎍ {}", esc(&e.name))
+                },
+                "orientation=270, style=filled, fillcolor=\"#ffe0e0\"",
+            ),
         };
         let tooltip = [
             e.provenance.definition.as_deref(),
@@ -195,7 +206,7 @@ pub fn dot(net: &Netlist) -> String {
 /// others' arrows are plain.
 fn has_gain_list(kind: ElementKind) -> bool {
     match kind {
-        ElementKind::Summer | ElementKind::Integrator => true,
+        ElementKind::Summer | ElementKind::Integrator | ElementKind::Comparator => true,
         ElementKind::Inverter
         | ElementKind::Pot
         | ElementKind::Multiplier

@@ -24,6 +24,7 @@ pub enum ElementKind {
     Noise,
     Reference,
     TimeBase,
+    Comparator,
 }
 
 /// A kind-specific field of an element in a patch file (the fields every kind
@@ -43,11 +44,12 @@ pub enum Field {
     Start,
     Rate,
     Max,
+    Hysteresis,
 }
 
 impl Field {
     /// In the order the validator reports them.
-    pub const ALL: [Field; 13] = [
+    pub const ALL: [Field; 14] = [
         Field::Number,
         Field::Inputs,
         Field::Input,
@@ -61,6 +63,7 @@ impl Field {
         Field::Start,
         Field::Rate,
         Field::Max,
+        Field::Hysteresis,
     ];
 
     /// The key in the patch file.
@@ -79,6 +82,7 @@ impl Field {
             Field::Start => "start",
             Field::Rate => "rate",
             Field::Max => "max",
+            Field::Hysteresis => "hysteresis",
         }
     }
 
@@ -98,6 +102,7 @@ impl Field {
             Field::Start => e.start.as_ref().map(|x| x.loc),
             Field::Rate => e.rate.as_ref().map(|x| x.loc),
             Field::Max => e.max.as_ref().map(|x| x.loc),
+            Field::Hysteresis => e.hysteresis.as_ref().map(|x| x.loc),
         }
     }
 }
@@ -105,13 +110,14 @@ impl Field {
 impl ElementKind {
     /// Every kind, in the order of an operator's sheet: amplifiers, pots,
     /// nonlinear units, sources.
-    pub const ALL: [ElementKind; 9] = [
+    pub const ALL: [ElementKind; 10] = [
         ElementKind::Integrator,
         ElementKind::Summer,
         ElementKind::Inverter,
         ElementKind::Pot,
         ElementKind::Multiplier,
         ElementKind::Function,
+        ElementKind::Comparator,
         ElementKind::Noise,
         ElementKind::Reference,
         ElementKind::TimeBase,
@@ -129,6 +135,7 @@ impl ElementKind {
             ElementKind::Noise => "noise",
             ElementKind::Reference => "reference",
             ElementKind::TimeBase => "timebase",
+            ElementKind::Comparator => "comparator",
         }
     }
 
@@ -144,6 +151,7 @@ impl ElementKind {
             ElementKind::Noise => "noise generator",
             ElementKind::Reference => "reference",
             ElementKind::TimeBase => "time base",
+            ElementKind::Comparator => "comparator",
         }
     }
 
@@ -159,6 +167,7 @@ impl ElementKind {
             ElementKind::Noise => &[Number, Intensity, Seed, Max],
             ElementKind::Reference => &[Number, Value],
             ElementKind::TimeBase => &[Number, Start, Rate, Max],
+            ElementKind::Comparator => &[Number, Inputs, Hysteresis],
         }
     }
 
@@ -175,6 +184,7 @@ impl ElementKind {
             | ElementKind::TimeBase => true,
             ElementKind::Pot
             | ElementKind::Function
+            | ElementKind::Comparator
             | ElementKind::Noise
             | ElementKind::Reference => false,
         }
@@ -189,6 +199,7 @@ impl ElementKind {
             ElementKind::Pot
             | ElementKind::Multiplier
             | ElementKind::Function
+            | ElementKind::Comparator
             | ElementKind::Noise
             | ElementKind::Reference
             | ElementKind::TimeBase => false,
@@ -205,8 +216,27 @@ impl ElementKind {
             | ElementKind::Pot
             | ElementKind::Multiplier
             | ElementKind::Function
+            | ElementKind::Comparator
             | ElementKind::Noise
             | ElementKind::Reference => false,
+        }
+    }
+
+    /// Elements whose output changes only at switching events, held
+    /// between them: a comparator's output is one of two levels, so it cuts
+    /// algebraic paths like a state although it holds no ODE state.
+    pub fn is_switched(self) -> bool {
+        match self {
+            ElementKind::Comparator => true,
+            ElementKind::Integrator
+            | ElementKind::Summer
+            | ElementKind::Inverter
+            | ElementKind::Pot
+            | ElementKind::Multiplier
+            | ElementKind::Function
+            | ElementKind::Noise
+            | ElementKind::Reference
+            | ElementKind::TimeBase => false,
         }
     }
 
@@ -219,7 +249,7 @@ impl ElementKind {
             | ElementKind::Inverter
             | ElementKind::Pot => Linearity::Linear,
             ElementKind::Multiplier => Linearity::Product,
-            ElementKind::Function => Linearity::Nonlinear,
+            ElementKind::Function | ElementKind::Comparator => Linearity::Nonlinear,
             ElementKind::Noise | ElementKind::Reference | ElementKind::TimeBase => {
                 Linearity::Source
             }

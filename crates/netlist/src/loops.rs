@@ -18,7 +18,7 @@ pub(crate) fn algebraic_graph(elements: &[Element]) -> DiGraph<(), ()> {
         g.add_node(());
     }
     for (i, e) in elements.iter().enumerate() {
-        if e.kind().is_state() {
+        if e.kind().is_state() || e.kind().is_switched() {
             continue;
         }
         for s in e.part.sources() {

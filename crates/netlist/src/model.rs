@@ -65,6 +65,11 @@ pub enum Part {
     /// A ramp start + rate·t that follows the modes like an integrator:
     /// reset in IC, frozen in HOLD.
     TimeBase { start: f64, rate: f64 },
+    /// Output = +1 MU while σ = Σ gᵢ·xᵢ is positive, −1 MU while it is
+    /// negative (not inverted); with `hysteresis` h > 0 it rises to +1 only
+    /// when σ passes +h and falls to −1 only below −h. It switches at
+    /// events located by the solver and holds its output between them.
+    Comparator { inputs: Vec<Input>, hysteresis: f64 },
 }
 
 impl Part {
@@ -79,6 +84,7 @@ impl Part {
             Part::Noise { .. } => ElementKind::Noise,
             Part::Reference { .. } => ElementKind::Reference,
             Part::TimeBase { .. } => ElementKind::TimeBase,
+            Part::Comparator { .. } => ElementKind::Comparator,
         }
     }
 
@@ -93,7 +99,9 @@ impl Part {
     pub fn inputs(&self) -> Vec<Input> {
         let unit = |source: ElementId| Input { source, gain: 1.0 };
         match self {
-            Part::Summer { inputs } | Part::Integrator { inputs, .. } => inputs.clone(),
+            Part::Summer { inputs }
+            | Part::Integrator { inputs, .. }
+            | Part::Comparator { inputs, .. } => inputs.clone(),
             Part::Inverter { input } | Part::Pot { input, .. } | Part::Function { input, .. } => {
                 vec![unit(*input)]
             }
@@ -118,14 +126,15 @@ impl Part {
             | Part::Function { .. }
             | Part::Noise { .. }
             | Part::Reference { .. }
-            | Part::TimeBase { .. } => None,
+            | Part::TimeBase { .. }
+            | Part::Comparator { .. } => None,
         }
     }
 
     /// Rewrites every signal this element reads, IC input included, through `f`.
     pub fn map_sources(&mut self, mut f: impl FnMut(ElementId) -> ElementId) {
         match self {
-            Part::Summer { inputs } => {
+            Part::Summer { inputs } | Part::Comparator { inputs, .. } => {
                 for x in inputs.iter_mut() {
                     x.source = f(x.source);
                 }
@@ -146,6 +155,64 @@ impl Part {
                 *b = f(*b);
             }
             Part::Noise { .. } | Part::Reference { .. } | Part::TimeBase { .. } => {}
+        }
+    }
+}
+
+/// The static characteristic of a switching element, as a function of the
+/// sum σ = Σ gᵢ·xᵢ of its weighted inputs: what an equivalent-gain rule (the
+/// statistics' linearization) needs to know of it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Characteristic {
+    /// Output `high` while σ > +hysteresis, `low` while σ < −hysteresis,
+    /// and inside the band the level it had (a comparator: ±1 MU).
+    Relay {
+        low: f64,
+        high: f64,
+        hysteresis: f64,
+    },
+}
+
+impl Characteristic {
+    /// The output at σ with no history: in a band, the level of σ's sign.
+    pub fn at(&self, sigma: f64) -> f64 {
+        match *self {
+            Characteristic::Relay { low, high, .. } => {
+                if sigma >= 0.0 {
+                    high
+                } else {
+                    low
+                }
+            }
+        }
+    }
+
+    /// The output levels it can take (low, high).
+    pub fn levels(&self) -> (f64, f64) {
+        match *self {
+            Characteristic::Relay { low, high, .. } => (low, high),
+        }
+    }
+}
+
+impl Part {
+    /// The characteristic of a switching element (None for the others).
+    pub fn characteristic(&self) -> Option<Characteristic> {
+        match self {
+            Part::Comparator { hysteresis, .. } => Some(Characteristic::Relay {
+                low: -1.0,
+                high: 1.0,
+                hysteresis: *hysteresis,
+            }),
+            Part::Summer { .. }
+            | Part::Inverter { .. }
+            | Part::Integrator { .. }
+            | Part::Pot { .. }
+            | Part::Multiplier { .. }
+            | Part::Function { .. }
+            | Part::Noise { .. }
+            | Part::Reference { .. }
+            | Part::TimeBase { .. } => None,
         }
     }
 }

@@ -239,6 +239,7 @@ impl<'p> Validator<'p> {
             ElementKind::Noise => Some(self.noise(&s)),
             ElementKind::Reference => Some(self.reference(&s)),
             ElementKind::TimeBase => Some(self.time_base(&s)),
+            ElementKind::Comparator => Some(self.comparator(&s)),
         };
         let Some(part) = part else {
             return placeholder(e, loc);
@@ -623,6 +624,36 @@ impl<'p> Validator<'p> {
             start: s.e.start.as_ref().map(|x| x.value).unwrap_or(0.0),
             rate: s.e.rate.as_ref().map(|x| x.value).unwrap_or(1.0),
         }
+    }
+
+    /// A comparator: a sum of inputs through the machine's gains, and a
+    /// hysteresis band inside the machine's range.
+    fn comparator(&mut self, s: &Spec<'p>) -> Part {
+        if s.n_inputs() == 0 {
+            self.wrong_count(s, "at least one input");
+        }
+        let inputs = self.inputs_of(s, GainRule::Machine);
+        let overload = self.machine.as_ref().map(|m| m.overload).unwrap_or(1.0);
+        let hysteresis = match &s.e.hysteresis {
+            None => 0.0,
+            Some(h) if h.value >= 0.0 && h.value < overload => h.value,
+            Some(h) => {
+                self.err(
+                    Diagnostic::error(
+                        "bad-value",
+                        format!(
+                            "comparator hysteresis {} is outside [0, {overload}) machine units",
+                            h.value
+                        ),
+                        h.loc,
+                    )
+                    .element(s.owner)
+                    .hint("hysteresis is the half-width h of the band: the output rises at +h and falls at −h; 0 for none"),
+                );
+                0.0
+            }
+        };
+        Part::Comparator { inputs, hysteresis }
     }
 
     /// The output's amplitude scaling (`max:`, `variable:`, `units:`).

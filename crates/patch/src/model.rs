@@ -116,7 +116,7 @@ pub struct ElementSpec {
     /// The name used to wire to this element's output (e.g. `A12`, `P31`).
     pub id: Sp<String>,
     /// summer, inverter, integrator, pot, multiplier, function, noise,
-    /// reference, timebase.
+    /// reference, timebase, comparator.
     pub kind: Sp<String>,
     /// The number printed on the machine's sheet (pot or amplifier number).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -154,6 +154,10 @@ pub struct ElementSpec {
     /// Time base: machine units per machine second.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rate: Option<Sp<f64>>,
+    /// Comparator: half-width h of the hysteresis band, machine units (the
+    /// output rises to +1 when the input sum passes +h, falls to −1 below −h).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hysteresis: Option<Sp<f64>>,
     /// Scaling: the problem variable this output represents (its symbol in
     /// the max-value sheet, e.g. `Yd`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -329,6 +333,8 @@ pub struct ElementChange {
     pub start: Option<Sp<f64>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rate: Option<Sp<f64>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hysteresis: Option<Sp<f64>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub variable: Option<String>,
     #[serde(default, skip_serializing_if = "Option::is_none")]

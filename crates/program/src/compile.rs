@@ -80,6 +80,18 @@ pub enum StateIc {
     From(u32),
 }
 
+/// A comparator on the tape's side: it has no instruction, since its
+/// output is held between events. Its slot holds its output, ±1, set by
+/// [`Program::switch`]; σ = Σ coef·x over terms[start..end].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Comparator {
+    pub slot: u32,
+    pub start: u32,
+    pub end: u32,
+    /// Half-width h of the hysteresis band.
+    pub band: f64,
+}
+
 #[derive(Debug, Clone)]
 pub struct Program {
     /// Element slots plus the constant-one slot.
@@ -99,6 +111,8 @@ pub struct Program {
     pub(crate) derivs: Vec<(u32, u32)>,
     /// Slots of amplifiers and multipliers, for overload checks.
     pub(crate) amplifiers: Vec<u32>,
+    /// The switching elements, whose event functions the solver watches.
+    pub(crate) comparators: Vec<Comparator>,
     pub(crate) names: Vec<String>,
     /// Largest scratch a loop block needs.
     pub(crate) scratch_len: usize,
@@ -154,6 +168,7 @@ impl Program {
         let mut noises = Vec::new();
         let mut states = Vec::new();
         let mut amplifiers = Vec::new();
+        let mut comparators = Vec::new();
         // Each non-state element's op, before ordering.
         let mut ops: Vec<Option<Op>> = vec![None; n];
         let one = n as u32;
@@ -229,6 +244,19 @@ impl Program {
                 }
                 Part::Reference { value } => constants.push((out, *value)),
                 Part::Noise { intensity, seed } => noises.push((out, intensity.sqrt(), *seed)),
+                Part::Comparator { inputs, hysteresis } => {
+                    let start = terms.len() as u32;
+                    terms.extend(inputs.iter().map(|x| Term {
+                        src: slot(x.source),
+                        coef: x.gain,
+                    }));
+                    comparators.push(Comparator {
+                        slot: out,
+                        start,
+                        end: terms.len() as u32,
+                        band: *hysteresis,
+                    });
+                }
             }
         }
         // Derivative terms after the tape's, contiguous, in state order.
@@ -251,7 +279,7 @@ impl Program {
             g.add_node(());
         }
         for (i, e) in net.elements.iter().enumerate() {
-            if e.kind().is_state() {
+            if e.kind().is_state() || e.kind().is_switched() {
                 continue;
             }
             for s in e.part.sources() {
@@ -354,6 +382,7 @@ impl Program {
             noises,
             states,
             amplifiers,
+            comparators,
             names: net
                 .elements
                 .iter()

@@ -31,6 +31,12 @@ pub enum EvalError {
         "the IC inputs depend on each other through the integrators {names}; IC mode cannot settle"
     )]
     IcLoop { names: String },
+    #[error(
+        "the comparators {names} switch back and forth without end at one instant: \
+         a comparator's input depends on its own output through no integrator; \
+         give it a hysteresis band wider than that jump, or put an integrator in the path"
+    )]
+    Chatter { names: String },
 }
 
 const NEWTON_MAX_ITER: usize = 50;
@@ -40,6 +46,9 @@ impl Program {
         let mut values = vec![0.0; self.n_slots];
         for &(s, v) in &self.constants {
             values[s as usize] = v;
+        }
+        for c in &self.comparators {
+            values[c.slot as usize] = 1.0;
         }
         Workspace {
             values,
@@ -422,7 +431,7 @@ impl Program {
             })
             .collect();
         if dependent.is_empty() {
-            return self.eval(ws, y);
+            return self.settle_switches(ws, y);
         }
         for _ in 0..=dependent.len() + 1 {
             self.eval(ws, y)?;
@@ -435,7 +444,7 @@ impl Program {
                 }
             }
             if !changed {
-                return Ok(());
+                return self.settle_switches(ws, y);
             }
         }
         let names = dependent
@@ -460,7 +469,7 @@ impl Program {
 
 /// Σ coef·v[src]: the one inner loop of a linear patch.
 #[inline(always)]
-fn lin(terms: &[crate::compile::Term], v: &[f64]) -> f64 {
+pub(crate) fn lin(terms: &[crate::compile::Term], v: &[f64]) -> f64 {
     let mut acc = 0.0;
     for t in terms {
         debug_assert!((t.src as usize) < v.len());

@@ -13,6 +13,7 @@ mod compile;
 mod eval;
 mod linear;
 mod noise;
+mod switching;
 
 pub use compile::{CompileError, Program, StateIc, StateKind};
 pub use eval::{EvalError, LtiRk4, Workspace};

@@ -75,7 +75,7 @@ impl Program {
     /// instruction of the tape decides: only [`Op::Lin`] has a row.
     pub fn linear_form(&self) -> Option<LinearForm> {
         // A quick look first: most nonlinear patches are refused here.
-        if !self.tape.iter().all(|op| self.is_linear(op)) {
+        if !self.comparators.is_empty() || !self.tape.iter().all(|op| self.is_linear(op)) {
             return None;
         }
         let n_states = self.states.len();

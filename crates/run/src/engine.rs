@@ -266,6 +266,7 @@ impl<'p> RunLoop<'p> {
         self.prog
             .initial_state(&mut self.m.ws, &mut self.y)
             .map_err(|e| self.eval_err(0.0, e))?;
+        self.prog.copy_switches(&self.m.ws, &mut self.ws_s);
         self.watch.observe(&self.m.ws.values, 0.0, 0.0, true);
         Ok(())
     }
@@ -278,6 +279,7 @@ impl<'p> RunLoop<'p> {
             self.noise.set(prog, &mut self.m.ws, self.t);
             prog.initial_state(&mut self.m.ws, &mut self.y)
                 .map_err(|e| self.eval_err(self.t, e))?;
+            prog.copy_switches(&self.m.ws, &mut self.ws_s);
         }
         self.sample_constant(t_end)?;
         self.t = t_end;
@@ -320,6 +322,10 @@ impl<'p> RunLoop<'p> {
     fn op_segment<S: Watched<'p>>(&mut self, st: &mut S, t_end: f64) -> Result<Flow, RunError> {
         let mut last_tick = self.noise.tick_of(self.t);
         self.set_noise_both(self.t);
+        let y = std::mem::take(&mut self.y);
+        let switched = self.switch(&y, None);
+        self.y = y;
+        switched?;
         st.start(&mut self.m, self.t, &self.y)
             .map_err(|e| self.step_error(e, &self.y.clone(), self.t))?;
         self.watch.arm();
@@ -332,6 +338,7 @@ impl<'p> RunLoop<'p> {
                     // stepper must not reuse its last derivative.
                     last_tick = tick;
                     self.set_noise_both(self.t);
+                    self.switch(st.y(), None)?;
                     st.restart(&mut self.m)
                         .map_err(|e| self.step_error(e, st.y(), self.t))?;
                 }
@@ -376,14 +383,37 @@ impl<'p> RunLoop<'p> {
             self.halt(st)?;
             return Ok(Flow::Halted);
         }
-        if let Stop::Event(_) = stop {
-            // A switch flipped at the end of this step: the right-hand side
-            // changed there, so the stepper starts afresh. (The switching
-            // elements update their state here when the program has them.)
+        if let Stop::Event(e) = stop {
+            // A switch flips at the end of this step: the right-hand side
+            // changes there, so the stepper starts afresh, and the watch
+            // sees the outputs the flip moved at the same instant.
+            self.switch(st.y(), Some(e.index))?;
             st.restart(&mut self.m)
                 .map_err(|e| self.step_error(e, st.y(), self.t))?;
+            let check = st.check(&self.m, &mut self.watch, self.t, self.t);
+            if !check.finite {
+                return Err(self.non_finite(st.y()));
+            }
+            if check.latched && self.opts.halt_on_overload {
+                self.halt(st)?;
+                return Ok(Flow::Halted);
+            }
         }
         Ok(Flow::Continue)
+    }
+
+    /// The switching elements' update at `y` (the current state): the one
+    /// located on event function `forced`, and any other whose input has
+    /// passed its threshold; the sample workspace follows.
+    fn switch(&mut self, y: &[f64], forced: Option<usize>) -> Result<(), RunError> {
+        let prog = self.prog;
+        if !prog.has_switches() {
+            return Ok(());
+        }
+        prog.switch(&mut self.m.ws, y, forced)
+            .map_err(|e| self.eval_err(self.t, e))?;
+        prog.copy_switches(&self.m.ws, &mut self.ws_s);
+        Ok(())
     }
 
     /// The samples inside the last step, (t_prev, t]: at its end the step's

@@ -51,6 +51,18 @@ impl System for Machine<'_> {
         self.finite = y.iter().sum::<f64>().is_finite() && dy.iter().sum::<f64>().is_finite();
         Ok(())
     }
+
+    fn n_events(&self) -> usize {
+        self.prog.n_events()
+    }
+
+    /// The switching elements' event functions. They evaluate into the
+    /// machine's workspace: the steppers ask for them at a step end (the
+    /// state they have just observed, so the values stay those of the step
+    /// end) or inside a step they then cut and observe again.
+    fn events(&mut self, _t: f64, y: &[f64], g: &mut [f64]) -> Result<(), EvalError> {
+        self.prog.event_values(&mut self.ws, y, g)
+    }
 }
 
 /// What the watch found at a step end.

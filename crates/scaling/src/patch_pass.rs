@@ -81,7 +81,8 @@ fn rewire_inputs(
                 | Part::Function { .. }
                 | Part::Noise { .. }
                 | Part::Reference { .. }
-                | Part::TimeBase { .. } => None,
+                | Part::TimeBase { .. }
+                | Part::Comparator { .. } => None,
             };
             let coefficient = src_pot.map(|s| s * target).unwrap_or(target);
             let n_parallel = (coefficient / max_gain).ceil().max(1.0) as usize;
@@ -170,7 +171,8 @@ pub fn time_scale_patch(
             | Part::Pot { .. }
             | Part::Multiplier { .. }
             | Part::Function { .. }
-            | Part::Reference { .. } => {}
+            | Part::Reference { .. }
+            | Part::Comparator { .. } => {}
         }
     }
     let is_integrator = |i: usize| net.elements[i].kind() == ElementKind::Integrator;
@@ -262,7 +264,11 @@ pub fn rescale_amplitudes(
                 }
                 1.0
             }
-            Part::Noise { .. } | Part::Reference { .. } | Part::TimeBase { .. } => 1.0,
+            // A comparator's output is a ±1 MU level whatever its inputs' scales.
+            Part::Noise { .. }
+            | Part::Reference { .. }
+            | Part::TimeBase { .. }
+            | Part::Comparator { .. } => 1.0,
         };
         memo[i] = Some(v);
         Ok(v)

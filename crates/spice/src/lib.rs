@@ -282,6 +282,37 @@ pub fn deck(net: &Netlist, o: &DeckOptions) -> Result<Deck, SpiceError> {
                 let head = items.remove(0);
                 wrap(&mut d, &head, &items);
             }
+            Part::Comparator { inputs, hysteresis } => {
+                // The input sum as a B-source, a voltage-controlled switch
+                // with the hysteresis band (on above +h, off below −h, as
+                // ngspice's VH), and the ±V_ref output from the switch.
+                let sum: Vec<String> = inputs
+                    .iter()
+                    .map(|x| format!("{}*v({})", num(x.gain), node(net, x.source)))
+                    .collect();
+                let _ = writeln!(d, "Bsig{} sig{} 0 V = {}", id.0, id.0, sum.join(" + "));
+                let _ = writeln!(
+                    d,
+                    ".model SWC{} SW(VT=0 VH={} RON=1e-3 ROFF=1e12)",
+                    id.0,
+                    num(hysteresis * vref)
+                );
+                let _ = writeln!(d, "Vq{} qhi{} 0 DC 1", id.0, id.0);
+                let _ = writeln!(
+                    d,
+                    "S{} qhi{} q{} sig{} 0 SWC{}",
+                    id.0, id.0, id.0, id.0, id.0
+                );
+                let _ = writeln!(d, "Rq{} q{} 0 1e6", id.0, id.0);
+                let _ = writeln!(
+                    d,
+                    "B{} {out} 0 V = v(q{}) > 0.5 ? {} : {}",
+                    id.0,
+                    id.0,
+                    num(vref),
+                    num(-vref)
+                );
+            }
             Part::Noise { .. } => {
                 let held = o
                     .noise

@@ -61,6 +61,19 @@ pub fn role(kind: &Part, of: impl Fn(ElementId) -> Role, is_input: bool) -> (Rol
             Role::Clock => (Role::Clock, false),
             _ => (Role::Nonlinear, true),
         },
+        // A switching element of a signal is nonlinear ([`Part::characteristic`]
+        // gives its levels and band for an equivalent gain).
+        Part::Comparator { inputs, .. } => {
+            match inputs
+                .iter()
+                .map(|i| of(i.source))
+                .max()
+                .unwrap_or(Role::Clock)
+            {
+                Role::Clock => (Role::Clock, false),
+                _ => (Role::Nonlinear, true),
+            }
+        }
         // Only the noise under study is a signal; the others are held at zero.
         Part::Noise { .. } => (if is_input { Role::Linear } else { Role::Clock }, false),
         Part::Reference { .. } | Part::TimeBase { .. } => (Role::Clock, false),
@@ -73,6 +86,8 @@ pub fn kinks(kind: &Part) -> Vec<f64> {
     match kind {
         Part::Function { table, .. } => table.iter().map(|p| p.0).collect(),
         Part::Multiplier { .. } => Vec::new(),
+        // The jump of a comparator is at a zero of its input sum.
+        Part::Comparator { .. } => vec![0.0],
         Part::Summer { .. }
         | Part::Inverter { .. }
         | Part::Pot { .. }
