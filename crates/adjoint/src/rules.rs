@@ -68,12 +68,36 @@ fn nonlinear(element: &str, why: impl Into<String>) -> AdjointError {
 
 /// Why a switching element on the signal path has no adjoint, naming its kind.
 fn switching_refusal(kind: ElementKind) -> String {
+    let how = match kind {
+        ElementKind::Comparator => {
+            "its output jumps between ±1 MU at events that depend on the signal"
+        }
+        ElementKind::Switch => {
+            "its output changes over from one input to the other at its comparator's events"
+        }
+        ElementKind::Limiter => {
+            "its output is clamped at its diode bounds, so its gain falls to zero on a large signal"
+        }
+        ElementKind::TrackHold => {
+            "its output holds a sample of the signal from its comparator's last event"
+        }
+        ElementKind::Integrator
+        | ElementKind::Summer
+        | ElementKind::Inverter
+        | ElementKind::Pot
+        | ElementKind::Multiplier
+        | ElementKind::Function
+        | ElementKind::Noise
+        | ElementKind::Reference
+        | ElementKind::TimeBase => "its output is not linear in the signal",
+    };
     format!(
-        "it is a {} on the signal path, a switching element: its output jumps at events \
-         that depend on the signal, so the system has no impulse response and no weighting \
-         function. The adjoint method needs a linear path; replace it by an equivalent gain \
-         (statistical linearization) or take it out of the path from the input to the output",
-        kind.noun()
+        "it is a {} (`kind: {}`) on the signal path, and {how}: the system has no \
+         impulse response and no weighting function. The adjoint method needs a linear path; \
+         replace it by an equivalent gain (statistical linearization) or take it out of the \
+         path from the input to the output",
+        kind.noun(),
+        kind.name()
     )
 }
 
@@ -260,7 +284,10 @@ impl<'a> Builder<'a> {
                         format!("a {} driven by the signal is nonlinear", e.kind().noun()),
                     ))
                 }
-                Part::Comparator { .. } => {
+                Part::Comparator { .. }
+                | Part::Switch { .. }
+                | Part::Limiter { .. }
+                | Part::TrackHold { .. } => {
                     return Err(nonlinear(&e.name, switching_refusal(e.kind())));
                 }
                 Part::Multiplier { a, b } => {
@@ -316,7 +343,10 @@ impl<'a> Builder<'a> {
                 Part::Noise { .. } => {
                     return Err(nonlinear(self.name(c), "a noise source drives a coefficient"))
                 }
-                Part::Comparator { .. } => {
+                Part::Comparator { .. }
+                | Part::Switch { .. }
+                | Part::Limiter { .. }
+                | Part::TrackHold { .. } => {
                     return Err(nonlinear(
                         self.name(c),
                         format!(
@@ -396,6 +426,9 @@ impl<'a> Builder<'a> {
                 // read nothing, so they are never consumers.
                 Part::Function { .. }
                 | Part::Comparator { .. }
+                | Part::Switch { .. }
+                | Part::Limiter { .. }
+                | Part::TrackHold { .. }
                 | Part::Noise { .. }
                 | Part::Reference { .. }
                 | Part::TimeBase { .. } => {}
@@ -617,7 +650,12 @@ impl<'a> Builder<'a> {
                 Part::Inverter { input } => spec.inputs = Some(Sp::new(vec![plain(input)])),
                 Part::Multiplier { a, b } => spec.inputs = Some(Sp::new(vec![plain(a), plain(b)])),
                 // `coefficient_networks` refuses them.
-                Part::Integrator { .. } | Part::Noise { .. } | Part::Comparator { .. } => {
+                Part::Integrator { .. }
+                | Part::Noise { .. }
+                | Part::Comparator { .. }
+                | Part::Switch { .. }
+                | Part::Limiter { .. }
+                | Part::TrackHold { .. } => {
                     return Err(nonlinear(&o.name, "its state cannot be run backward"))
                 }
             }
@@ -1009,6 +1047,11 @@ fn coefficient_value(net: &Netlist, c: usize, t: f64) -> f64 {
         Part::Inverter { input } => -v(input),
         Part::Multiplier { a, b } => v(a) * v(b),
         // Refused in coefficient networks.
-        Part::Integrator { .. } | Part::Noise { .. } | Part::Comparator { .. } => 0.0,
+        Part::Integrator { .. }
+        | Part::Noise { .. }
+        | Part::Comparator { .. }
+        | Part::Switch { .. }
+        | Part::Limiter { .. }
+        | Part::TrackHold { .. } => 0.0,
     }
 }

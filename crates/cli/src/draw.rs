@@ -133,6 +133,24 @@ pub fn dot(net: &Netlist) -> String {
                 },
                 "orientation=270, style=filled, fillcolor=\"#ffe0e0\"",
             ),
+            // Relay contacts: a box with the changeover arm; its inputs are
+            // drawn in order (+1 contact, −1 contact, then the comparator).
+            Part::Switch { .. } => (
+                "box",
+                format!("⇋ {}\n+1 │ −1", esc(&e.name)),
+                "style=filled, fillcolor=\"#ffe0e0\"",
+            ),
+            // A summer with its diode bounds.
+            Part::Limiter { lo, hi, .. } => (
+                "triangle",
+                format!("Σ⊐ {}{var}\n[{}, {}]", esc(&e.name), dial(*lo), dial(*hi)),
+                "orientation=270, style=filled, fillcolor=\"#fff4d6\", peripheries=2",
+            ),
+            Part::TrackHold { .. } => (
+                "box",
+                format!("T/H {}{var}", esc(&e.name)),
+                "style=\"filled,diagonals\", fillcolor=\"#dcebff\"",
+            ),
         };
         let tooltip = [
             e.provenance.definition.as_deref(),
@@ -206,7 +224,11 @@ pub fn dot(net: &Netlist) -> String {
 /// others' arrows are plain.
 fn has_gain_list(kind: ElementKind) -> bool {
     match kind {
-        ElementKind::Summer | ElementKind::Integrator | ElementKind::Comparator => true,
+        ElementKind::Summer
+        | ElementKind::Integrator
+        | ElementKind::Comparator
+        | ElementKind::Limiter => true,
+        ElementKind::Switch | ElementKind::TrackHold => false,
         ElementKind::Inverter
         | ElementKind::Pot
         | ElementKind::Multiplier

@@ -25,6 +25,9 @@ pub enum ElementKind {
     Reference,
     TimeBase,
     Comparator,
+    Switch,
+    Limiter,
+    TrackHold,
 }
 
 /// A kind-specific field of an element in a patch file (the fields every kind
@@ -45,11 +48,13 @@ pub enum Field {
     Rate,
     Max,
     Hysteresis,
+    Control,
+    Bounds,
 }
 
 impl Field {
     /// In the order the validator reports them.
-    pub const ALL: [Field; 14] = [
+    pub const ALL: [Field; 16] = [
         Field::Number,
         Field::Inputs,
         Field::Input,
@@ -64,6 +69,8 @@ impl Field {
         Field::Rate,
         Field::Max,
         Field::Hysteresis,
+        Field::Control,
+        Field::Bounds,
     ];
 
     /// The key in the patch file.
@@ -83,6 +90,8 @@ impl Field {
             Field::Rate => "rate",
             Field::Max => "max",
             Field::Hysteresis => "hysteresis",
+            Field::Control => "control",
+            Field::Bounds => "bounds",
         }
     }
 
@@ -103,6 +112,8 @@ impl Field {
             Field::Rate => e.rate.as_ref().map(|x| x.loc),
             Field::Max => e.max.as_ref().map(|x| x.loc),
             Field::Hysteresis => e.hysteresis.as_ref().map(|x| x.loc),
+            Field::Control => e.control.as_ref().map(|x| x.loc),
+            Field::Bounds => e.bounds.as_ref().map(|x| x.loc),
         }
     }
 }
@@ -110,14 +121,17 @@ impl Field {
 impl ElementKind {
     /// Every kind, in the order of an operator's sheet: amplifiers, pots,
     /// nonlinear units, sources.
-    pub const ALL: [ElementKind; 10] = [
+    pub const ALL: [ElementKind; 13] = [
         ElementKind::Integrator,
         ElementKind::Summer,
         ElementKind::Inverter,
         ElementKind::Pot,
         ElementKind::Multiplier,
         ElementKind::Function,
+        ElementKind::Limiter,
+        ElementKind::TrackHold,
         ElementKind::Comparator,
+        ElementKind::Switch,
         ElementKind::Noise,
         ElementKind::Reference,
         ElementKind::TimeBase,
@@ -136,6 +150,9 @@ impl ElementKind {
             ElementKind::Reference => "reference",
             ElementKind::TimeBase => "timebase",
             ElementKind::Comparator => "comparator",
+            ElementKind::Switch => "switch",
+            ElementKind::Limiter => "limiter",
+            ElementKind::TrackHold => "track_hold",
         }
     }
 
@@ -152,6 +169,9 @@ impl ElementKind {
             ElementKind::Reference => "reference",
             ElementKind::TimeBase => "time base",
             ElementKind::Comparator => "comparator",
+            ElementKind::Switch => "electronic switch",
+            ElementKind::Limiter => "limiter",
+            ElementKind::TrackHold => "track-and-hold unit",
         }
     }
 
@@ -168,6 +188,9 @@ impl ElementKind {
             ElementKind::Reference => &[Number, Value],
             ElementKind::TimeBase => &[Number, Start, Rate, Max],
             ElementKind::Comparator => &[Number, Inputs, Hysteresis],
+            ElementKind::Switch => &[Number, Inputs, Control],
+            ElementKind::Limiter => &[Number, Inputs, Bounds, Max],
+            ElementKind::TrackHold => &[Number, Input, Control, Max],
         }
     }
 
@@ -181,9 +204,12 @@ impl ElementKind {
             | ElementKind::Inverter
             | ElementKind::Integrator
             | ElementKind::Multiplier
-            | ElementKind::TimeBase => true,
+            | ElementKind::TimeBase
+            | ElementKind::Limiter
+            | ElementKind::TrackHold => true,
             ElementKind::Pot
             | ElementKind::Function
+            | ElementKind::Switch
             | ElementKind::Comparator
             | ElementKind::Noise
             | ElementKind::Reference => false,
@@ -200,6 +226,9 @@ impl ElementKind {
             | ElementKind::Multiplier
             | ElementKind::Function
             | ElementKind::Comparator
+            | ElementKind::Switch
+            | ElementKind::Limiter
+            | ElementKind::TrackHold
             | ElementKind::Noise
             | ElementKind::Reference
             | ElementKind::TimeBase => false,
@@ -217,6 +246,9 @@ impl ElementKind {
             | ElementKind::Multiplier
             | ElementKind::Function
             | ElementKind::Comparator
+            | ElementKind::Switch
+            | ElementKind::Limiter
+            | ElementKind::TrackHold
             | ElementKind::Noise
             | ElementKind::Reference => false,
         }
@@ -228,12 +260,17 @@ impl ElementKind {
     pub fn is_switched(self) -> bool {
         match self {
             ElementKind::Comparator => true,
+            // A switch and a track-and-hold follow their inputs between
+            // events (the comparator driving them holds): not cut.
             ElementKind::Integrator
             | ElementKind::Summer
             | ElementKind::Inverter
             | ElementKind::Pot
             | ElementKind::Multiplier
             | ElementKind::Function
+            | ElementKind::Switch
+            | ElementKind::Limiter
+            | ElementKind::TrackHold
             | ElementKind::Noise
             | ElementKind::Reference
             | ElementKind::TimeBase => false,
@@ -249,7 +286,11 @@ impl ElementKind {
             | ElementKind::Inverter
             | ElementKind::Pot => Linearity::Linear,
             ElementKind::Multiplier => Linearity::Product,
-            ElementKind::Function | ElementKind::Comparator => Linearity::Nonlinear,
+            ElementKind::Function
+            | ElementKind::Comparator
+            | ElementKind::Switch
+            | ElementKind::Limiter
+            | ElementKind::TrackHold => Linearity::Nonlinear,
             ElementKind::Noise | ElementKind::Reference | ElementKind::TimeBase => {
                 Linearity::Source
             }

@@ -70,6 +70,26 @@ pub enum Part {
     /// when σ passes +h and falls to −1 only below −h. It switches at
     /// events located by the solver and holds its output between them.
     Comparator { inputs: Vec<Input>, hysteresis: f64 },
+    /// Output = `a` while the comparator `control` is at +1, `b` while it
+    /// is at −1: relay contacts, no gain, switching at its events.
+    Switch {
+        control: ElementId,
+        a: ElementId,
+        b: ElementId,
+    },
+    /// Output = −Σ gᵢ·xᵢ clamped to [lo, hi]: a summer with diode bounds.
+    /// Reaching and leaving a bound are events.
+    Limiter {
+        inputs: Vec<Input>,
+        lo: f64,
+        hi: f64,
+    },
+    /// Output = x while the comparator `control` is at +1 (track); while it
+    /// is at −1 the value x had when it fell (hold).
+    TrackHold {
+        input: ElementId,
+        control: ElementId,
+    },
 }
 
 impl Part {
@@ -85,6 +105,9 @@ impl Part {
             Part::Reference { .. } => ElementKind::Reference,
             Part::TimeBase { .. } => ElementKind::TimeBase,
             Part::Comparator { .. } => ElementKind::Comparator,
+            Part::Switch { .. } => ElementKind::Switch,
+            Part::Limiter { .. } => ElementKind::Limiter,
+            Part::TrackHold { .. } => ElementKind::TrackHold,
         }
     }
 
@@ -101,7 +124,10 @@ impl Part {
         match self {
             Part::Summer { inputs }
             | Part::Integrator { inputs, .. }
-            | Part::Comparator { inputs, .. } => inputs.clone(),
+            | Part::Comparator { inputs, .. }
+            | Part::Limiter { inputs, .. } => inputs.clone(),
+            Part::Switch { control, a, b } => vec![unit(*a), unit(*b), unit(*control)],
+            Part::TrackHold { input, control } => vec![unit(*input), unit(*control)],
             Part::Inverter { input } | Part::Pot { input, .. } | Part::Function { input, .. } => {
                 vec![unit(*input)]
             }
@@ -127,14 +153,19 @@ impl Part {
             | Part::Noise { .. }
             | Part::Reference { .. }
             | Part::TimeBase { .. }
-            | Part::Comparator { .. } => None,
+            | Part::Comparator { .. }
+            | Part::Switch { .. }
+            | Part::Limiter { .. }
+            | Part::TrackHold { .. } => None,
         }
     }
 
     /// Rewrites every signal this element reads, IC input included, through `f`.
     pub fn map_sources(&mut self, mut f: impl FnMut(ElementId) -> ElementId) {
         match self {
-            Part::Summer { inputs } | Part::Comparator { inputs, .. } => {
+            Part::Summer { inputs }
+            | Part::Comparator { inputs, .. }
+            | Part::Limiter { inputs, .. } => {
                 for x in inputs.iter_mut() {
                     x.source = f(x.source);
                 }
@@ -154,6 +185,15 @@ impl Part {
                 *a = f(*a);
                 *b = f(*b);
             }
+            Part::Switch { control, a, b } => {
+                *a = f(*a);
+                *b = f(*b);
+                *control = f(*control);
+            }
+            Part::TrackHold { input, control } => {
+                *input = f(*input);
+                *control = f(*control);
+            }
             Part::Noise { .. } | Part::Reference { .. } | Part::TimeBase { .. } => {}
         }
     }
@@ -171,6 +211,9 @@ pub enum Characteristic {
         high: f64,
         hysteresis: f64,
     },
+    /// Output −σ clamped to [lo, hi] (a limiter: an inverting summer with
+    /// diode bounds).
+    Clamp { lo: f64, hi: f64 },
 }
 
 impl Characteristic {
@@ -184,6 +227,7 @@ impl Characteristic {
                     low
                 }
             }
+            Characteristic::Clamp { lo, hi } => (-sigma).clamp(lo, hi),
         }
     }
 
@@ -191,6 +235,7 @@ impl Characteristic {
     pub fn levels(&self) -> (f64, f64) {
         match *self {
             Characteristic::Relay { low, high, .. } => (low, high),
+            Characteristic::Clamp { lo, hi } => (lo, hi),
         }
     }
 }
@@ -204,7 +249,12 @@ impl Part {
                 high: 1.0,
                 hysteresis: *hysteresis,
             }),
-            Part::Summer { .. }
+            Part::Limiter { lo, hi, .. } => Some(Characteristic::Clamp { lo: *lo, hi: *hi }),
+            // Relay contacts and a track-and-hold are linear in their
+            // signal between the events of the comparator driving them.
+            Part::Switch { .. }
+            | Part::TrackHold { .. }
+            | Part::Summer { .. }
             | Part::Inverter { .. }
             | Part::Integrator { .. }
             | Part::Pot { .. }

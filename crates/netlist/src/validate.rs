@@ -240,6 +240,9 @@ impl<'p> Validator<'p> {
             ElementKind::Reference => Some(self.reference(&s)),
             ElementKind::TimeBase => Some(self.time_base(&s)),
             ElementKind::Comparator => Some(self.comparator(&s)),
+            ElementKind::Switch => self.switch(&s),
+            ElementKind::Limiter => Some(self.limiter(&s)),
+            ElementKind::TrackHold => self.track_hold(&s),
         };
         let Some(part) = part else {
             return placeholder(e, loc);
@@ -654,6 +657,112 @@ impl<'p> Validator<'p> {
             }
         };
         Part::Comparator { inputs, hysteresis }
+    }
+
+    /// The `control:` of a switch or track-and-hold: a comparator, whose
+    /// relay drives it.
+    fn control(&mut self, s: &Spec<'p>) -> Option<ElementId> {
+        let Some(name) = &s.e.control else {
+            let message = format!("the {} `{}` has no `control`", s.kind.noun(), s.owner);
+            self.missing_field(
+                s,
+                message,
+                "add `control: <id>` naming the comparator that drives it",
+            );
+            return None;
+        };
+        let id = self.resolve(name, s.owner, "control")?;
+        let kind = &self.patch.file.elements.value[id.index()].value.kind.value;
+        if kind.parse::<ElementKind>() == Ok(ElementKind::Comparator) {
+            return Some(id);
+        }
+        self.err(
+            Diagnostic::error(
+                "control-not-comparator",
+                format!(
+                    "the control `{}` of `{}` is a {kind}, not a comparator",
+                    name.value, s.owner
+                ),
+                name.loc,
+            )
+            .element(s.owner)
+            .hint(format!(
+                "a {} is driven by a comparator's relay: add a comparator with `inputs: [{{ from: {} }}]` and name it here",
+                s.kind.noun(),
+                name.value
+            )),
+        );
+        None
+    }
+
+    fn switch(&mut self, s: &Spec<'p>) -> Option<Part> {
+        if s.n_inputs() != 2 {
+            self.wrong_count(
+                s,
+                "exactly two inputs (the first passed at +1, the second at −1)",
+            );
+        }
+        let ins = self.inputs_of(s, GainRule::UnitOnly);
+        let control = self.control(s);
+        match (&ins[..], control) {
+            ([a, b], Some(control)) => Some(Part::Switch {
+                control,
+                a: a.source,
+                b: b.source,
+            }),
+            _ => None,
+        }
+    }
+
+    fn limiter(&mut self, s: &Spec<'p>) -> Part {
+        if s.n_inputs() == 0 {
+            self.wrong_count(s, "at least one input");
+        }
+        let inputs = self.inputs_of(s, GainRule::Machine);
+        let overload = self.machine.as_ref().map(|m| m.overload).unwrap_or(1.0);
+        let (lo, hi) = match &s.e.bounds {
+            None => {
+                let message = format!("limiter `{}` has no `bounds`", s.owner);
+                self.missing_field(
+                    s,
+                    message,
+                    "add `bounds: [lo, hi]` in machine units, lo < hi",
+                );
+                (-overload, overload)
+            }
+            Some(b) => {
+                let [lo, hi] = b.value;
+                let ok = lo.is_finite() && hi.is_finite() && lo < hi;
+                if !ok || lo < -overload || hi > overload {
+                    self.err(
+                        Diagnostic::error(
+                            "bad-bounds",
+                            format!(
+                                "limiter bounds [{lo}, {hi}] are not an interval inside ±{overload} machine units"
+                            ),
+                            b.loc,
+                        )
+                        .element(s.owner)
+                        .hint(if ok {
+                            "diode bounds clamp below the overload level: bring them within ±1 reference"
+                        } else {
+                            "give `bounds: [lo, hi]` with lo < hi, e.g. [-0.5, 0.5]"
+                        }),
+                    );
+                }
+                (lo, hi)
+            }
+        };
+        Part::Limiter { inputs, lo, hi }
+    }
+
+    fn track_hold(&mut self, s: &Spec<'p>) -> Option<Part> {
+        let input = self.single_input(s);
+        let control = self.control(s);
+        Some(Part::TrackHold {
+            input: input?,
+            control: control?,
+        })
     }
 
     /// The output's amplitude scaling (`max:`, `variable:`, `units:`).

@@ -116,7 +116,7 @@ pub struct ElementSpec {
     /// The name used to wire to this element's output (e.g. `A12`, `P31`).
     pub id: Sp<String>,
     /// summer, inverter, integrator, pot, multiplier, function, noise,
-    /// reference, timebase, comparator.
+    /// reference, timebase, comparator, switch, limiter, track_hold.
     pub kind: Sp<String>,
     /// The number printed on the machine's sheet (pot or amplifier number).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -158,6 +158,12 @@ pub struct ElementSpec {
     /// output rises to +1 when the input sum passes +h, falls to −1 below −h).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub hysteresis: Option<Sp<f64>>,
+    /// Switch and track-and-hold: the comparator whose relay drives it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub control: Option<Sp<String>>,
+    /// Limiter: the diode bounds `[lo, hi]` of its output, machine units.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bounds: Option<Sp<[f64; 2]>>,
     /// Scaling: the problem variable this output represents (its symbol in
     /// the max-value sheet, e.g. `Yd`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -335,6 +341,10 @@ pub struct ElementChange {
     pub rate: Option<Sp<f64>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub hysteresis: Option<Sp<f64>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub control: Option<Sp<String>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bounds: Option<Sp<[f64; 2]>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub variable: Option<String>,
     #[serde(default, skip_serializing_if = "Option::is_none")]

@@ -315,7 +315,7 @@ fn change_fields(el: &mut ElementSpec, c: &ElementChange) -> bool {
     }
     take!(
         number, inputs, input, setting, ic, ic_from, table, intensity, seed, value, start, rate,
-        hysteresis, variable, max, units, definition, equation, note
+        hysteresis, control, bounds, variable, max, units, definition, equation, note
     );
     if let Some(k) = &c.kind {
         el.kind = k.clone();

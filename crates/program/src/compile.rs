@@ -21,6 +21,24 @@ pub(crate) enum Op {
         start: u32,
         end: u32,
     },
+    /// out = x while the comparator in slot `ctrl` is at +1, else y (a switch).
+    Sel { out: u32, ctrl: u32, a: u32, b: u32 },
+    /// out = Σ coef·x over terms[start..end], or limiter `k`'s bound when
+    /// its held regime says it is clamped.
+    Lim {
+        out: u32,
+        start: u32,
+        end: u32,
+        k: u32,
+    },
+    /// out = src while the comparator in slot `ctrl` is at +1, else the
+    /// value held in slot `held` (a track-and-hold).
+    Th {
+        out: u32,
+        src: u32,
+        ctrl: u32,
+        held: u32,
+    },
     /// Solve algebraic loop block `index`.
     Loop { index: u32 },
 }
@@ -30,13 +48,23 @@ impl Op {
     pub(crate) fn is_lin(&self) -> bool {
         match self {
             Op::Lin { .. } => true,
-            Op::Mul { .. } | Op::Fun { .. } | Op::Loop { .. } => false,
+            Op::Mul { .. }
+            | Op::Fun { .. }
+            | Op::Sel { .. }
+            | Op::Lim { .. }
+            | Op::Th { .. }
+            | Op::Loop { .. } => false,
         }
     }
 
     pub(crate) fn out(&self) -> u32 {
         match *self {
-            Op::Lin { out, .. } | Op::Mul { out, .. } | Op::Fun { out, .. } => out,
+            Op::Lin { out, .. }
+            | Op::Mul { out, .. }
+            | Op::Fun { out, .. }
+            | Op::Sel { out, .. }
+            | Op::Lim { out, .. }
+            | Op::Th { out, .. } => out,
             Op::Loop { .. } => u32::MAX,
         }
     }
@@ -92,10 +120,33 @@ pub(crate) struct Comparator {
     pub band: f64,
 }
 
+/// A limiter: its bounds and the slot of its held regime (−1 at `lo`,
+/// 0 between, +1 at `hi`); its unclamped output is its op's terms.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Limiter {
+    pub out: u32,
+    pub start: u32,
+    pub end: u32,
+    pub lo: f64,
+    pub hi: f64,
+    pub regime: u32,
+}
+
+/// A track-and-hold: its input, the comparator driving it and the slot of
+/// its held value.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct TrackHold {
+    pub src: u32,
+    pub ctrl: u32,
+    pub held: u32,
+}
+
 #[derive(Debug, Clone)]
 pub struct Program {
-    /// Element slots plus the constant-one slot.
+    /// Element slots, the constant-one slot, then the switching elements'
+    /// held values (limiter regimes, track-and-hold values).
     pub(crate) n_slots: usize,
+    pub(crate) n_elements: usize,
     pub(crate) tape: Vec<Op>,
     pub(crate) terms: Vec<Term>,
     pub(crate) tables: Vec<(f64, f64)>,
@@ -113,6 +164,8 @@ pub struct Program {
     pub(crate) amplifiers: Vec<u32>,
     /// The switching elements, whose event functions the solver watches.
     pub(crate) comparators: Vec<Comparator>,
+    pub(crate) limiters: Vec<Limiter>,
+    pub(crate) track_holds: Vec<TrackHold>,
     pub(crate) names: Vec<String>,
     /// Largest scratch a loop block needs.
     pub(crate) scratch_len: usize,
@@ -169,6 +222,14 @@ impl Program {
         let mut states = Vec::new();
         let mut amplifiers = Vec::new();
         let mut comparators = Vec::new();
+        let mut limiters = Vec::new();
+        let mut track_holds = Vec::new();
+        // Held values of switching elements, in slots after the constant one.
+        let mut extra = n as u32 + 1;
+        let mut held_slot = || {
+            extra += 1;
+            extra - 1
+        };
         // Each non-state element's op, before ordering.
         let mut ops: Vec<Option<Op>> = vec![None; n];
         let one = n as u32;
@@ -244,6 +305,49 @@ impl Program {
                 }
                 Part::Reference { value } => constants.push((out, *value)),
                 Part::Noise { intensity, seed } => noises.push((out, intensity.sqrt(), *seed)),
+                Part::Switch { control, a, b } => {
+                    ops[i] = Some(Op::Sel {
+                        out,
+                        ctrl: slot(*control),
+                        a: slot(*a),
+                        b: slot(*b),
+                    })
+                }
+                Part::Limiter { inputs, lo, hi } => {
+                    let l: Vec<(u32, f64)> =
+                        inputs.iter().map(|x| (slot(x.source), -x.gain)).collect();
+                    let Op::Lin { start, end, .. } = lin(&mut terms, out, &l) else {
+                        unreachable!("lin makes a Lin")
+                    };
+                    ops[i] = Some(Op::Lim {
+                        out,
+                        start,
+                        end,
+                        k: limiters.len() as u32,
+                    });
+                    limiters.push(Limiter {
+                        out,
+                        start,
+                        end,
+                        lo: *lo,
+                        hi: *hi,
+                        regime: held_slot(),
+                    });
+                }
+                Part::TrackHold { input, control } => {
+                    let th = TrackHold {
+                        src: slot(*input),
+                        ctrl: slot(*control),
+                        held: held_slot(),
+                    };
+                    ops[i] = Some(Op::Th {
+                        out,
+                        src: th.src,
+                        ctrl: th.ctrl,
+                        held: th.held,
+                    });
+                    track_holds.push(th);
+                }
                 Part::Comparator { inputs, hysteresis } => {
                     let start = terms.len() as u32;
                     terms.extend(inputs.iter().map(|x| Term {
@@ -370,9 +474,11 @@ impl Program {
             });
         }
 
-        let tape = order_by_level(tape, &loops, &terms, &tables, n + 1);
+        let n_slots = extra as usize;
+        let tape = order_by_level(tape, &loops, &terms, &tables, n_slots);
         let mut prog = Program {
-            n_slots: n + 1,
+            n_slots,
+            n_elements: n,
             derivs,
             tape,
             terms,
@@ -383,6 +489,8 @@ impl Program {
             states,
             amplifiers,
             comparators,
+            limiters,
+            track_holds,
             names: net
                 .elements
                 .iter()
@@ -447,7 +555,7 @@ impl Program {
 
     /// Number of element slots (slot i = element i).
     pub fn n_slots(&self) -> usize {
-        self.n_slots - 1
+        self.n_elements
     }
 
     pub fn n_states(&self) -> usize {
@@ -511,6 +619,11 @@ fn order_by_level(
             }
             Op::Mul { a, b, .. } => out.extend([a, b]),
             Op::Fun { src, .. } => out.push(src),
+            Op::Sel { ctrl, a, b, .. } => out.extend([ctrl, a, b]),
+            Op::Lim { start, end, .. } => {
+                out.extend(terms[start as usize..end as usize].iter().map(|t| t.src))
+            }
+            Op::Th { src, ctrl, .. } => out.extend([src, ctrl]),
             Op::Loop { .. } => {}
         }
     };
@@ -537,7 +650,10 @@ fn order_by_level(
             Op::Lin { start, end, .. } => (0u8, end - start),
             Op::Mul { .. } => (1, 0),
             Op::Fun { .. } => (2, 0),
-            Op::Loop { .. } => (3, 0),
+            Op::Sel { .. } => (3, 0),
+            Op::Lim { start, end, .. } => (4, end - start),
+            Op::Th { .. } => (5, 0),
+            Op::Loop { .. } => (6, 0),
         };
         keyed.push((lv, kind, len, i, *op));
     }

@@ -32,8 +32,8 @@ pub enum EvalError {
     )]
     IcLoop { names: String },
     #[error(
-        "the comparators {names} switch back and forth without end at one instant: \
-         a comparator's input depends on its own output through no integrator; \
+        "the switching elements {names} switch back and forth without end at one instant: \
+         a comparator's (or limiter's) input depends on its own output through no integrator; \
          give it a hysteresis band wider than that jump, or put an integrator in the path"
     )]
     Chatter { names: String },
@@ -109,6 +109,33 @@ impl Program {
             Op::Fun {
                 src, start, end, ..
             } => interpolate(&self.tables[start as usize..end as usize], v[src as usize]),
+            Op::Sel { ctrl, a, b, .. } => {
+                if v[ctrl as usize] > 0.0 {
+                    v[a as usize]
+                } else {
+                    v[b as usize]
+                }
+            }
+            Op::Lim { start, end, k, .. } => {
+                let l = &self.limiters[k as usize];
+                let r = v[l.regime as usize];
+                if r > 0.0 {
+                    l.hi
+                } else if r < 0.0 {
+                    l.lo
+                } else {
+                    lin(&self.terms[start as usize..end as usize], v)
+                }
+            }
+            Op::Th {
+                src, ctrl, held, ..
+            } => {
+                if v[ctrl as usize] > 0.0 {
+                    v[src as usize]
+                } else {
+                    v[held as usize]
+                }
+            }
             Op::Loop { .. } => unreachable!("loops are solved as blocks"),
         }
     }

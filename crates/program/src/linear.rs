@@ -62,7 +62,9 @@ impl Program {
     fn is_linear(&self, op: &Op) -> bool {
         match op {
             Op::Lin { .. } => true,
-            Op::Mul { .. } | Op::Fun { .. } => false,
+            Op::Mul { .. } | Op::Fun { .. } | Op::Sel { .. } | Op::Lim { .. } | Op::Th { .. } => {
+                false
+            }
             Op::Loop { index } => self.loops[*index as usize]
                 .ops
                 .iter()
@@ -113,7 +115,12 @@ impl Program {
                     for m in &block.ops {
                         match *m {
                             Op::Lin { start, end, .. } => us.push(combine(&rows, start, end)),
-                            Op::Mul { .. } | Op::Fun { .. } | Op::Loop { .. } => return None,
+                            Op::Mul { .. }
+                            | Op::Fun { .. }
+                            | Op::Sel { .. }
+                            | Op::Lim { .. }
+                            | Op::Th { .. }
+                            | Op::Loop { .. } => return None,
                         }
                     }
                     for (r, m) in block.ops.iter().enumerate() {
@@ -124,7 +131,11 @@ impl Program {
                         rows[m.out() as usize] = acc;
                     }
                 }
-                Op::Mul { .. } | Op::Fun { .. } => return None,
+                Op::Mul { .. }
+                | Op::Fun { .. }
+                | Op::Sel { .. }
+                | Op::Lim { .. }
+                | Op::Th { .. } => return None,
             }
         }
         let derivs = self
@@ -132,7 +143,7 @@ impl Program {
             .iter()
             .map(|&(s, e)| combine(&rows, s, e))
             .collect();
-        rows.truncate(self.n_slots - 1);
+        rows.truncate(self.n_elements);
         Some(LinearForm {
             n_states,
             n_noise,

@@ -2,13 +2,21 @@
 //! solver watches for sign changes, and the update at an event, when their
 //! held outputs flip.
 //!
-//! A comparator's output is held in its slot (±1) and changes only here, so
-//! the right-hand side is smooth inside every step. Its event function is
-//! g = out·σ + h (σ its input sum, h its hysteresis): positive while the
-//! output stands, zero where it must flip. An event's update flips the
-//! element the solver located and every other one whose g has gone
-//! negative, then evaluates again, until none is left to flip: one
-//! comparator may drive another.
+//! A comparator's output (±1, in its slot), a limiter's regime (−1 at its
+//! lower bound, 0 between, +1 at its upper, in a slot after the elements')
+//! and a track-and-hold's held value change only here, so the right-hand
+//! side is smooth inside every step. Each event function is positive while
+//! its element stays as it is and crosses zero where it must change:
+//!
+//! - a comparator, g = out·σ + h (σ its input sum, h its hysteresis);
+//! - a limiter, two: g = hi − u between the bounds and u − hi at the upper
+//!   one, g = u − lo between them and lo − u at the lower one (u its
+//!   unclamped output).
+//!
+//! An event's update changes the element the solver located and every other
+//! one whose g has gone negative, then evaluates again, until none is left:
+//! one comparator may drive another. A track-and-hold whose comparator
+//! falls keeps its input's value at that instant.
 
 use crate::compile::Program;
 use crate::eval::{lin, EvalError};
@@ -17,7 +25,7 @@ use crate::Workspace;
 impl Program {
     /// How many event functions the switching elements have.
     pub fn n_events(&self) -> usize {
-        self.comparators.len()
+        self.comparators.len() + 2 * self.limiters.len()
     }
 
     /// Whether the patch has switching elements.
@@ -25,12 +33,55 @@ impl Program {
         self.n_events() > 0
     }
 
+    /// Event function `k` from the values `v` of an evaluation.
+    #[inline]
+    fn event(&self, v: &[f64], k: usize) -> f64 {
+        let nc = self.comparators.len();
+        if k < nc {
+            let c = &self.comparators[k];
+            let sigma = lin(&self.terms[c.start as usize..c.end as usize], v);
+            return v[c.slot as usize] * sigma + c.band;
+        }
+        let l = &self.limiters[(k - nc) / 2];
+        let u = lin(&self.terms[l.start as usize..l.end as usize], v);
+        let r = v[l.regime as usize];
+        match ((k - nc) % 2 == 0, r) {
+            (true, r) if r > 0.0 => u - l.hi,
+            (true, _) => l.hi - u,
+            (false, r) if r < 0.0 => l.lo - u,
+            (false, _) => u - l.lo,
+        }
+    }
+
+    /// Changes the element of event function `k`: flips a comparator (a
+    /// track-and-hold it drives down keeps its input's present value), or
+    /// moves a limiter onto or off the bound.
+    fn flip(&self, v: &mut [f64], k: usize) {
+        let nc = self.comparators.len();
+        if k < nc {
+            let s = self.comparators[k].slot;
+            if v[s as usize] > 0.0 {
+                for th in self.track_holds.iter().filter(|th| th.ctrl == s) {
+                    v[th.held as usize] = v[th.src as usize];
+                }
+            }
+            v[s as usize] = -v[s as usize];
+            return;
+        }
+        let l = &self.limiters[(k - nc) / 2];
+        let r = &mut v[l.regime as usize];
+        *r = match ((k - nc) % 2 == 0, *r) {
+            (true, r) if r > 0.0 => 0.0,
+            (true, _) => 1.0,
+            (false, r) if r < 0.0 => 0.0,
+            (false, _) => -1.0,
+        };
+    }
+
     /// The event functions from values computed by [`Program::eval`].
     pub fn events_of(&self, ws: &Workspace, g: &mut [f64]) {
-        let v = &ws.values;
-        for (gk, c) in g.iter_mut().zip(&self.comparators) {
-            let sigma = lin(&self.terms[c.start as usize..c.end as usize], v);
-            *gk = v[c.slot as usize] * sigma + c.band;
+        for (k, gk) in g.iter_mut().enumerate() {
+            *gk = self.event(&ws.values, k);
         }
     }
 
@@ -47,10 +98,10 @@ impl Program {
     }
 
     /// The update at an event located on event function `forced` (None:
-    /// after a jump of the inputs, such as a new noise value): flips the
+    /// after a jump of the inputs, such as a new noise value): changes the
     /// located element and every one whose event function is negative, until
     /// the switches agree with the state. Leaves `ws` evaluated at `y`.
-    /// Returns whether anything flipped.
+    /// Returns whether anything changed.
     pub fn switch(
         &self,
         ws: &mut Workspace,
@@ -63,19 +114,15 @@ impl Program {
         let mut changed = false;
         for _ in 0..=2 * self.n_events() + 1 {
             self.eval(ws, y)?;
-            let mut flipped = false;
-            for (k, c) in self.comparators.iter().enumerate() {
-                let v = &ws.values;
-                let sigma = lin(&self.terms[c.start as usize..c.end as usize], v);
-                let g = v[c.slot as usize] * sigma + c.band;
-                if forced == Some(k) || g < 0.0 {
-                    ws.values[c.slot as usize] = -v[c.slot as usize];
-                    flipped = true;
-                }
-            }
+            let due: Vec<usize> = (0..self.n_events())
+                .filter(|&k| forced == Some(k) || self.event(&ws.values, k) < 0.0)
+                .collect();
             forced = None;
-            if !flipped {
+            if due.is_empty() {
                 return Ok(changed);
+            }
+            for k in due {
+                self.flip(&mut ws.values, k);
             }
             changed = true;
         }
@@ -83,20 +130,38 @@ impl Program {
     }
 
     /// The switches' first positions, at the initial state: each comparator
-    /// by the sign of its input sum (+1 at zero), which may depend on other
-    /// comparators. Leaves `ws` evaluated at `y`.
+    /// by the sign of its input sum (+1 at zero), each limiter by where its
+    /// unclamped output lies, each track-and-hold holding its input. These
+    /// may depend on one another. Leaves `ws` evaluated at `y`.
     pub(crate) fn settle_switches(&self, ws: &mut Workspace, y: &[f64]) -> Result<(), EvalError> {
-        for _ in 0..=self.n_events() + 1 {
+        for _ in 0..=self.n_events() + self.track_holds.len() + 1 {
             self.eval(ws, y)?;
+            let v = &mut ws.values;
             let mut changed = false;
-            for c in &self.comparators {
-                let v = &ws.values;
-                let sigma = lin(&self.terms[c.start as usize..c.end as usize], v);
-                let out = if sigma >= 0.0 { 1.0 } else { -1.0 };
-                if v[c.slot as usize] != out {
-                    ws.values[c.slot as usize] = out;
+            let mut set = |v: &mut [f64], s: u32, x: f64| {
+                if v[s as usize].to_bits() != x.to_bits() {
+                    v[s as usize] = x;
                     changed = true;
                 }
+            };
+            for c in &self.comparators {
+                let sigma = lin(&self.terms[c.start as usize..c.end as usize], v);
+                set(v, c.slot, if sigma >= 0.0 { 1.0 } else { -1.0 });
+            }
+            for l in &self.limiters {
+                let u = lin(&self.terms[l.start as usize..l.end as usize], v);
+                let r = if u > l.hi {
+                    1.0
+                } else if u < l.lo {
+                    -1.0
+                } else {
+                    0.0
+                };
+                set(v, l.regime, r);
+            }
+            for th in &self.track_holds {
+                let x = v[th.src as usize];
+                set(v, th.held, x);
             }
             if !changed {
                 return Ok(());
@@ -110,13 +175,17 @@ impl Program {
         for c in &self.comparators {
             to.values[c.slot as usize] = from.values[c.slot as usize];
         }
+        let held = self.n_elements + 1..self.n_slots;
+        to.values[held.clone()].copy_from_slice(&from.values[held]);
     }
 
     fn chatter(&self) -> EvalError {
         let names = self
             .comparators
             .iter()
-            .map(|c| self.names[c.slot as usize].clone())
+            .map(|c| c.slot)
+            .chain(self.limiters.iter().map(|l| l.out))
+            .map(|s| self.names[s as usize].clone())
             .collect::<Vec<_>>()
             .join(", ");
         EvalError::Chatter { names }

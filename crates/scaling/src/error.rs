@@ -217,7 +217,7 @@ pub enum PassError {
     NoSuchElement { id: String },
     #[error("rescale factor {factor} of `{id}` must be a positive number")]
     BadFactor { id: String, factor: f64 },
-    #[error("function generator `{id}` is driven by a rescaled signal; a nonlinear element cannot be rescaled through")]
+    #[error("the nonlinear element `{id}` (a function generator, limiter, switch or track-and-hold) is driven by a rescaled signal; a nonlinear element cannot be rescaled through")]
     ThroughFunction { id: String },
     #[error("pot {id} (number {number}) feeds no amplifier input, so its gain cannot be set")]
     PotFeedsNothing { id: String, number: u32 },

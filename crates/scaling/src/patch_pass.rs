@@ -82,7 +82,10 @@ fn rewire_inputs(
                 | Part::Noise { .. }
                 | Part::Reference { .. }
                 | Part::TimeBase { .. }
-                | Part::Comparator { .. } => None,
+                | Part::Comparator { .. }
+                | Part::Switch { .. }
+                | Part::Limiter { .. }
+                | Part::TrackHold { .. } => None,
             };
             let coefficient = src_pot.map(|s| s * target).unwrap_or(target);
             let n_parallel = (coefficient / max_gain).ceil().max(1.0) as usize;
@@ -172,7 +175,10 @@ pub fn time_scale_patch(
             | Part::Multiplier { .. }
             | Part::Function { .. }
             | Part::Reference { .. }
-            | Part::Comparator { .. } => {}
+            | Part::Comparator { .. }
+            | Part::Switch { .. }
+            | Part::Limiter { .. }
+            | Part::TrackHold { .. } => {}
         }
     }
     let is_integrator = |i: usize| net.elements[i].kind() == ElementKind::Integrator;
@@ -257,6 +263,16 @@ pub fn rescale_amplitudes(
             Part::Multiplier { a, b } => {
                 eff(net, s_amp, a.index(), memo, depth + 1)?
                     * eff(net, s_amp, b.index(), memo, depth + 1)?
+            }
+            // Bounds, contacts and a held value are in machine units of the
+            // signals as patched: they pass no rescaled signal.
+            Part::Limiter { .. } | Part::Switch { .. } | Part::TrackHold { .. } => {
+                for s in e.part.sources() {
+                    if eff(net, s_amp, s.index(), memo, depth + 1)? != 1.0 {
+                        return Err(PassError::ThroughFunction { id: e.name.clone() });
+                    }
+                }
+                1.0
             }
             Part::Function { input, .. } => {
                 if eff(net, s_amp, input.index(), memo, depth + 1)? != 1.0 {

@@ -313,6 +313,52 @@ pub fn deck(net: &Netlist, o: &DeckOptions) -> Result<Deck, SpiceError> {
                     num(-vref)
                 );
             }
+            Part::Switch {
+                control,
+                a: x,
+                b: y,
+            } => {
+                // Relay contacts: the first input while the comparator is high.
+                let _ = writeln!(
+                    d,
+                    "B{} {out} 0 V = v({}) > 0 ? v({}) : v({})",
+                    id.0,
+                    node(net, *control),
+                    node(net, *x),
+                    node(net, *y)
+                );
+            }
+            Part::Limiter { inputs, lo, hi } => {
+                // The inverting summer's output between its diode bounds.
+                let sum: Vec<String> = inputs
+                    .iter()
+                    .map(|x| format!("{}*v({})", num(x.gain), node(net, x.source)))
+                    .collect();
+                let _ = writeln!(
+                    d,
+                    "B{} {out} 0 V = min(max(-({}), {}), {})",
+                    id.0,
+                    sum.join(" + "),
+                    num(lo * vref),
+                    num(hi * vref)
+                );
+            }
+            Part::TrackHold { input, control } => {
+                // A switch closed while the comparator is high charges the
+                // hold capacitor through 1 ohm (1 ns), a buffer reads it.
+                let _ = writeln!(d, ".model SWT{} SW(VT=0 VH=0 RON=1 ROFF=1e12)", id.0);
+                let _ = writeln!(
+                    d,
+                    "S{} {} hold{} {} 0 SWT{}",
+                    id.0,
+                    node(net, *input),
+                    id.0,
+                    node(net, *control),
+                    id.0
+                );
+                let _ = writeln!(d, "Ch{} hold{} 0 1e-9", id.0, id.0);
+                let _ = writeln!(d, "E{} {out} 0 hold{} 0 1", id.0, id.0);
+            }
             Part::Noise { .. } => {
                 let held = o
                     .noise

@@ -63,10 +63,14 @@ pub fn role(kind: &Part, of: impl Fn(ElementId) -> Role, is_input: bool) -> (Rol
         },
         // A switching element of a signal is nonlinear ([`Part::characteristic`]
         // gives its levels and band for an equivalent gain).
-        Part::Comparator { inputs, .. } => {
-            match inputs
-                .iter()
-                .map(|i| of(i.source))
+        Part::Comparator { .. }
+        | Part::Switch { .. }
+        | Part::Limiter { .. }
+        | Part::TrackHold { .. } => {
+            match kind
+                .sources()
+                .into_iter()
+                .map(of)
                 .max()
                 .unwrap_or(Role::Clock)
             {
@@ -88,6 +92,9 @@ pub fn kinks(kind: &Part) -> Vec<f64> {
         Part::Multiplier { .. } => Vec::new(),
         // The jump of a comparator is at a zero of its input sum.
         Part::Comparator { .. } => vec![0.0],
+        // A limiter's corners, for a single input of gain 1.
+        Part::Limiter { lo, hi, .. } => vec![-hi, -lo],
+        Part::Switch { .. } | Part::TrackHold { .. } => Vec::new(),
         Part::Summer { .. }
         | Part::Inverter { .. }
         | Part::Pot { .. }
