@@ -680,7 +680,7 @@ impl<'p> Validator<'p> {
             Diagnostic::error(
                 "control-not-comparator",
                 format!(
-                    "the control `{}` of `{}` is a {kind}, not a comparator",
+                    "the control `{}` of `{}` is not a comparator (its kind is `{kind}`)",
                     name.value, s.owner
                 ),
                 name.loc,
@@ -688,7 +688,7 @@ impl<'p> Validator<'p> {
             .element(s.owner)
             .hint(format!(
                 "a {} is driven by a comparator's relay: add a comparator with `inputs: [{{ from: {} }}]` and name it here",
-                s.kind.noun(),
+                s.kind,
                 name.value
             )),
         );
