@@ -245,3 +245,51 @@ fn adjoint_refuses_a_switching_element_and_names_it() {
         assert!(!out.exists(), "{kind}: no adjoint written");
     }
 }
+
+/// The deck of each switching element in ngspice against anacomp: the
+/// continuous signals agree to the tolerance stated per patch (the
+/// simulator's step near the switches decides it); a comparator's or
+/// switch's own ±1 output differs by a whole jump at a sample that falls on
+/// a switch, so those traces are not compared.
+#[test]
+fn switching_elements_in_ngspice_agree_with_anacomp() {
+    let have = Command::new("ngspice")
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !have {
+        eprintln!("ngspice is not on the PATH: the switching circuits are not simulated");
+        return;
+    }
+    // Measured: limiter 1.3e-4 of peak, relay X 6.1e-4, track-and-hold
+    // 5.1e-4, the attitude loop's theta 3.4e-4 and omega 1.8e-3.
+    for (name, signals, tol) in [
+        ("limiter-ramp", &["T", "L"][..], 1e-3),
+        ("relay-hysteresis-integrator", &["X"][..], 3e-3),
+        ("track-hold-sine", &["S1", "C2", "H"][..], 3e-3),
+    ] {
+        let out = tempfile::tempdir().unwrap();
+        let patch = format!("tests/switching/{name}.yaml");
+        let o = anacomp(&[
+            "spice",
+            &patch,
+            "--out",
+            out.path().to_str().unwrap(),
+            "--run",
+            "--json",
+        ]);
+        assert!(o.status.success(), "{name}: {}", text(&o));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout)
+            .unwrap_or_else(|e| panic!("{name}: not JSON ({e}): {}", text(&o)));
+        for s in signals {
+            let row = v["signals"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|r| r["signal"] == *s)
+                .unwrap_or_else(|| panic!("{name}: no {s} in {v}"));
+            let d = row["relative"].as_f64().unwrap();
+            assert!(d < tol, "{name}: {s} deviates {d:e} of its peak (tol {tol:e})");
+        }
+    }
+}

@@ -87,6 +87,12 @@ pub fn main(a: SpiceArgs) -> anyhow::Result<ExitCode> {
     for (k, s) in prog.state_slots().enumerate() {
         initial[s as usize] = y[k];
     }
+    // A comparator starts where IC mode leaves its relay.
+    for id in net.ids() {
+        if net.element(id).kind() == ElementKind::Comparator {
+            initial[id.index()] = ws.values[id.index()];
+        }
+    }
     let noise_ids: Vec<ElementId> = net
         .ids()
         .filter(|&id| net.element(id).kind() == ElementKind::Noise)

@@ -40,7 +40,8 @@ pub struct DeckOptions {
     /// The simulator's largest internal step, machine seconds.
     pub max_step: f64,
     /// Initial output of each state element (machine units), indexed by
-    /// element; read for integrators and time bases.
+    /// element; read for integrators, time bases and comparators (their
+    /// relay's first position, ±1).
     pub initial: Vec<f64>,
     /// Held values (machine units) of each noise generator, one per noise
     /// clock period from t = 0, and that period (machine seconds).
@@ -298,9 +299,10 @@ pub fn deck(net: &Netlist, o: &DeckOptions) -> Result<Deck, SpiceError> {
                     num(hysteresis * vref)
                 );
                 let _ = writeln!(d, "Vq{} qhi{} 0 DC 1", id.0, id.0);
+                let first = if o.initial[i] > 0.0 { "ON" } else { "OFF" };
                 let _ = writeln!(
                     d,
-                    "S{} qhi{} q{} sig{} 0 SWC{}",
+                    "S{} qhi{} q{} sig{} 0 SWC{} {first}",
                     id.0, id.0, id.0, id.0, id.0
                 );
                 let _ = writeln!(d, "Rq{} q{} 0 1e6", id.0, id.0);
