@@ -289,7 +289,69 @@ fn switching_elements_in_ngspice_agree_with_anacomp() {
                 .find(|r| r["signal"] == *s)
                 .unwrap_or_else(|| panic!("{name}: no {s} in {v}"));
             let d = row["relative"].as_f64().unwrap();
-            assert!(d < tol, "{name}: {s} deviates {d:e} of its peak (tol {tol:e})");
+            assert!(
+                d < tol,
+                "{name}: {s} deviates {d:e} of its peak (tol {tol:e})"
+            );
+        }
+    }
+}
+
+/// The overload latch and the halt across an event: a switch changes over
+/// at t = 0.5 s (its comparator's located crossing) and a summer of gain 4
+/// jumps from 0 to −4 MU at that instant. The lamp latches at the switch
+/// time, the halt stops there, and the samples on either side are exact.
+#[test]
+fn an_overload_at_a_switch_latches_at_the_switch_instant() {
+    for method in ["rk4", "dopri5"] {
+        for halt in [false, true] {
+            let out = tempfile::tempdir().unwrap();
+            let mut args = vec![
+                "run",
+                "tests/switching/overload-at-switch.yaml",
+                "--no-png",
+                "--json",
+                "--method",
+                method,
+                "--out",
+                out.path().to_str().unwrap(),
+            ];
+            if halt {
+                args.push("--halt-on-overload");
+            }
+            let o = anacomp(&args);
+            let v: serde_json::Value = serde_json::from_slice(&o.stdout)
+                .unwrap_or_else(|e| panic!("{method}: not JSON ({e}): {}", text(&o)));
+            let ov = &v["overloads"][0];
+            assert_eq!(ov["element"], "A", "{method}: {v}");
+            let tc = ov["first_time"].as_f64().unwrap();
+            // The switch time is located to rounding: 1e-12 s.
+            assert!((tc - 0.5).abs() < 1e-12, "{method}: latched at {tc}");
+            assert_eq!(ov["peak"], 4.0, "{method}");
+            let stop = v["stop"]["time"].as_f64().unwrap();
+            if halt {
+                assert_eq!(v["stop"]["reason"], "halted-on-overload", "{method}");
+                assert!((stop - 0.5).abs() < 1e-12, "{method}: halted at {stop}");
+            } else {
+                assert_eq!(stop, 1.0, "{method}");
+            }
+            let csv = std::fs::read_to_string(out.path().join("traces.csv")).unwrap();
+            let rows: Vec<Vec<f64>> = csv
+                .lines()
+                .skip(1)
+                .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+                .collect();
+            for r in &rows {
+                // Exact: before the switch (and on its instant, with the
+                // switch as the step had it) 0, after it −4.
+                let want = if r[0] <= 0.5 + 1e-9 { 0.0 } else { -4.0 };
+                assert_eq!(r[1], want, "{method} halt={halt}: A({})", r[0]);
+            }
+            assert_eq!(
+                rows.len(),
+                if halt { 51 } else { 101 },
+                "{method} halt={halt}"
+            );
         }
     }
 }

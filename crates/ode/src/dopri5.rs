@@ -599,7 +599,13 @@ impl Dopri5 {
         } else {
             (0.01 / der).powf(1.0 / 5.0)
         };
-        Ok((100.0 * h0).min(h1).min(self.tol.h_max))
+        let h = (100.0 * h0).min(h1);
+        // A state at a zero crossing (as after an event, where a switch
+        // flipped on it) makes d0 vanish and the guess with it; a first step
+        // of a few rounding errors would then fall below h_min. Start from
+        // the curvature's step, at most 1e-6, instead.
+        let h = if h < 1e-10 { h1.min(1e-6) } else { h };
+        Ok(h.min(self.tol.h_max))
     }
 
     /// Dense output at `t` inside the last accepted step, written to `out`.
