@@ -1,28 +1,11 @@
 //! End-to-end tests of the `anacomp` binary: the commands a user types,
 //! their files, exit codes and messages.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod cli_support;
+use cli_support::*;
 
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn anacomp(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_anacomp"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .expect("run anacomp")
-}
-
-fn text(o: &Output) -> String {
-    format!(
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
-}
+use std::path::Path;
+use std::process::Command;
 
 #[test]
 fn run_writes_csv_and_png_and_a_summary() {

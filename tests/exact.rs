@@ -3,15 +3,11 @@
 //! 16, and its refusal of a time-varying patch. Written up in
 //! docs/performance.md (exact statistics) and docs/spectra.md.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
+mod cli_support;
+use cli_support::*;
 
 use anacomp_netlist::{validate, Netlist, ValidateOptions};
 use anacomp_stats::{output_stats, Estimator, OutputStats, StatsRequest};
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
 
 fn fig16() -> Netlist {
     let p = anacomp_patch::load_file(&root().join("patchboards/er1193-fig16.yaml")).unwrap();
@@ -66,14 +62,6 @@ fn exact_agrees_with_the_lyapunov_equation_and_the_adjoint_on_figure_16() {
         // integrating estimators covers the difference.
         assert!(e.error_estimate <= 1e-11 * e.mean_square, "{e:?}");
     }
-}
-
-fn anacomp(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_anacomp"))
-        .current_dir(root())
-        .args(args)
-        .output()
-        .unwrap()
 }
 
 #[test]

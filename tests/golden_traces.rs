@@ -7,12 +7,11 @@
 //! `ANACOMP_BLESS=1 cargo test --release --test golden_traces` only after a
 //! deliberate change of the numerics, and say why in the commit.
 
+mod cli_support;
+use cli_support::*;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
 
 fn golden() -> PathBuf {
     root().join("tests/golden-traces")

@@ -11,28 +11,10 @@
 //! draws it on the Figure 10/11 planes: `cargo test --release -p anacomp-cli
 //! --test optimize -- --ignored --nocapture`.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod cli_support;
+use cli_support::*;
 
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn anacomp(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_anacomp"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .expect("run anacomp")
-}
-
-fn text(o: &Output) -> String {
-    format!(
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
-}
+use std::path::Path;
 
 const PI: &str = "3.141592653589793";
 

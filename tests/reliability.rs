@@ -3,13 +3,12 @@
 //! the one-line message, that nothing was written or overwritten, and that
 //! the refusal came quickly (the budget is checked before any work starts).
 
+mod cli_support;
+use cli_support::*;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
 
 fn fixture(name: &str) -> PathBuf {
     root().join("tests/reliability").join(name)

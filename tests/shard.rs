@@ -11,12 +11,11 @@
 //!   that command completes the set; it refuses duplicates, mixed runs and
 //!   files that are not partials; the flags are checked.
 
+mod cli_support;
+use cli_support::*;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
 
 fn run_with(args: &[&str], threads: Option<&str>) -> Output {
     let mut c = Command::new(env!("CARGO_BIN_EXE_anacomp"));
@@ -29,14 +28,6 @@ fn run_with(args: &[&str], threads: Option<&str>) -> Output {
 
 fn anacomp(args: &[&str]) -> Output {
     run_with(args, None)
-}
-
-fn text(o: &Output) -> String {
-    format!(
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
 }
 
 fn ok(o: Output) -> Output {

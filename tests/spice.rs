@@ -2,12 +2,11 @@
 //! ngspice on the PATH the circuit is simulated and must agree with
 //! anacomp's run; without it the command says so and keeps the deck.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod cli_support;
+use cli_support::*;
 
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
+use std::path::Path;
+use std::process::{Command, Output};
 
 fn anacomp(args: &[&str], path_env: Option<&str>) -> Output {
     let mut c = Command::new(env!("CARGO_BIN_EXE_anacomp"));
@@ -16,14 +15,6 @@ fn anacomp(args: &[&str], path_env: Option<&str>) -> Output {
         c.env("PATH", p);
     }
     c.output().expect("run anacomp")
-}
-
-fn text(o: &Output) -> String {
-    format!(
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
 }
 
 fn have_ngspice() -> bool {

@@ -91,17 +91,14 @@ async fn bind(port: Option<u16>) -> Result<tokio::net::TcpListener, ConsoleError
 /// Opens the console, prints its URL on `out` and serves until Ctrl-C (or
 /// SIGTERM); then closes every tab, stops the workers and returns.
 pub fn run(opts: Options, out: &mut dyn Write) -> Result<(), ConsoleError> {
-    let console = Console::open(
-        Setup {
-            patch: opts.patch.clone(),
-            variant: opts.variant,
-            rate: opts.rate,
-            input: opts.input,
-            outputs: opts.outputs,
-            intensity: opts.intensity,
-        },
-        variants::variants(),
-    )?;
+    let console = Console::open(Setup {
+        patch: opts.patch.clone(),
+        variant: opts.variant,
+        rate: opts.rate,
+        input: opts.input,
+        outputs: opts.outputs,
+        intensity: opts.intensity,
+    })?;
     let rt = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
         .enable_all()

@@ -21,7 +21,7 @@ use crate::live::{default_stats, StatsConfig};
 use crate::panel::{self, Panel};
 use crate::protocol::{ClientMsg, ModeSwitch, Refusal, SaveTarget, MAX_DESCRIPTION_CHARS};
 use crate::save;
-use crate::variants::{PotChange, Variants};
+use crate::variants::{self, PotChange};
 
 /// The newest of a stream of JSON messages (repetitions, statistics).
 pub type Latest = watch::Receiver<Option<Arc<str>>>;
@@ -159,7 +159,6 @@ pub enum OpenError {
 
 pub struct Console {
     pub path: PathBuf,
-    pub(crate) variants: Box<dyn Variants>,
     pub(crate) st: Mutex<State>,
     /// Wakes the rep-op driver.
     pub(crate) rep_cv: Condvar,
@@ -181,12 +180,8 @@ fn method_text(i: Solver) -> String {
     i.to_string()
 }
 
-fn load_variant(
-    variants: &dyn Variants,
-    patch: &Patch,
-    name: Option<&str>,
-) -> Result<Netlist, OpenError> {
-    let p = variants.apply(patch, name).map_err(OpenError::Patch)?;
+fn load_variant(patch: &Patch, name: Option<&str>) -> Result<Netlist, OpenError> {
+    let p = variants::apply(patch, name).map_err(OpenError::Patch)?;
     let (net, _warnings) =
         validate(&p, ValidateOptions::default()).map_err(|e| OpenError::Patch(e.to_string()))?;
     anacomp_program::Program::compile(&net).map_err(|e| OpenError::Patch(e.to_string()))?;
@@ -195,7 +190,7 @@ fn load_variant(
 
 impl Console {
     /// Loads the patch (the only file the console reads) and sets the machine up.
-    pub fn open(setup: Setup, variants: Box<dyn Variants>) -> Result<Arc<Console>, OpenError> {
+    pub fn open(setup: Setup) -> Result<Arc<Console>, OpenError> {
         if !(setup.rate > 0.0 && setup.rate <= 1000.0) {
             return Err(OpenError::Setup(format!(
                 "--rate must be in (0, 1000] repetitions per second, got {}",
@@ -204,7 +199,7 @@ impl Console {
         }
         let patch =
             anacomp_patch::load_file(&setup.patch).map_err(|e| OpenError::Patch(e.to_string()))?;
-        let net = load_variant(variants.as_ref(), &patch, setup.variant.as_deref())?;
+        let net = load_variant(&patch, setup.variant.as_deref())?;
         let stats = default_stats(
             &net,
             setup.input.as_deref(),
@@ -213,7 +208,7 @@ impl Console {
         )
         .map_err(OpenError::Setup)?;
         let integrator = integrator_of(&net);
-        let list = variants.list(&patch);
+        let list = variants::list(&patch);
         let panel = Arc::new(Panel::new(
             &net,
             &setup.patch.display().to_string(),
@@ -250,7 +245,6 @@ impl Console {
         };
         Ok(Arc::new(Console {
             path: setup.patch,
-            variants,
             st: Mutex::new(state),
             rep_cv: Condvar::new(),
             stats_cv: Condvar::new(),
@@ -501,7 +495,7 @@ impl Console {
             let st = self.lock();
             (st.patch.clone(), self.rate)
         };
-        let net = load_variant(self.variants.as_ref(), &patch, name.as_deref())
+        let net = load_variant(&patch, name.as_deref())
             .map_err(|e| Refused::new(Refusal::Variant, e.to_string()))?;
         let mut st = self.lock();
         let old = st.stats.clone();
@@ -512,7 +506,7 @@ impl Console {
             &net,
             &self.path.display().to_string(),
             name.clone(),
-            self.variants.list(&patch),
+            variants::list(&patch),
             method_text(integrator_of(&net)),
             rate,
         ));
@@ -588,9 +582,7 @@ impl Console {
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_default();
-        let text = self
-            .variants
-            .save(&patch, name, description, &from, &changes)
+        let text = variants::save(&patch, name, description, &from, &changes)
             .map_err(|m| Refused::new(Refusal::Io, m))?;
         check_saved(&text, &target, &changes)?;
         save::write_file(&target, text.as_bytes(), into == SaveTarget::Original).map_err(|e| {

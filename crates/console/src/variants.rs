@@ -1,12 +1,9 @@
 //! Named variants of a patch, as the console sees them: which there are,
 //! the patch as one of them makes it, and the current pots saved as a new
-//! one.
-//!
-//! The console only talks to [`Variants`]; [`variants`] picks the
-//! implementation. [`Overlays`] lists and applies the patch's own
-//! `variants:` section (anacomp-patch's named overlays) and saves a variant
-//! as [`PotsInPlace`] does: a copy of the patch whose pots hold the settings
-//! (a comment header names the variant and lists the changes).
+//! one. The list and the overlays are the patch's own `variants:` section
+//! (anacomp-patch's named overlays), applied as the CLI's `--variant` does;
+//! a saved variant is a copy of the patch whose pots hold the settings,
+//! under a comment header that names the variant and lists the changes.
 
 use anacomp_patch::Patch;
 use serde::Serialize;
@@ -29,101 +26,45 @@ pub struct PotChange {
     pub new: f64,
 }
 
-pub trait Variants: Send + Sync {
-    /// The variants `patch` declares.
-    fn list(&self, patch: &Patch) -> Vec<VariantInfo>;
-    /// The patch as variant `name` makes it; `None` is the patch as written.
-    fn apply(&self, patch: &Patch, name: Option<&str>) -> Result<Patch, String>;
-    /// `patch`'s text with `pots` saved as variant `name` (the pots not
-    /// named keep their settings). `from` names the file for the record.
-    fn save(
-        &self,
-        patch: &Patch,
-        name: &str,
-        description: &str,
-        from: &str,
-        pots: &[PotChange],
-    ) -> Result<String, String>;
+/// The variants `patch` declares.
+pub fn list(patch: &Patch) -> Vec<VariantInfo> {
+    patch
+        .variant_summaries()
+        .into_iter()
+        .map(|s| VariantInfo {
+            name: s.name,
+            description: s.description,
+        })
+        .collect()
 }
 
-/// The implementation the console uses.
-pub fn variants() -> Box<dyn Variants> {
-    Box::new(Overlays)
-}
-
-/// The patch's `variants:` section: listed and applied as the CLI's
-/// `--variant` does; saving writes the settings in place (as [`PotsInPlace`]).
-pub struct Overlays;
-
-impl Variants for Overlays {
-    fn list(&self, patch: &Patch) -> Vec<VariantInfo> {
-        patch
-            .variant_summaries()
-            .into_iter()
-            .map(|s| VariantInfo {
-                name: s.name,
-                description: s.description,
-            })
-            .collect()
-    }
-
-    fn apply(&self, patch: &Patch, name: Option<&str>) -> Result<Patch, String> {
-        match name {
-            None => Ok(patch.clone()),
-            Some(n) => patch.variant(n).map_err(|e| e.to_string()),
-        }
-    }
-
-    fn save(
-        &self,
-        patch: &Patch,
-        name: &str,
-        description: &str,
-        from: &str,
-        pots: &[PotChange],
-    ) -> Result<String, String> {
-        PotsInPlace.save(patch, name, description, from, pots)
+/// The patch as variant `name` makes it; `None` is the patch as written.
+pub fn apply(patch: &Patch, name: Option<&str>) -> Result<Patch, String> {
+    match name {
+        None => Ok(patch.clone()),
+        Some(n) => patch.variant(n).map_err(|e| e.to_string()),
     }
 }
 
-/// Variants for a patch format without a `variants:` section: there are
-/// none to list, and a saved variant is the patch with its pots set.
-pub struct PotsInPlace;
-
-impl Variants for PotsInPlace {
-    fn list(&self, _patch: &Patch) -> Vec<VariantInfo> {
-        Vec::new()
-    }
-
-    fn apply(&self, patch: &Patch, name: Option<&str>) -> Result<Patch, String> {
-        match name {
-            None => Ok(patch.clone()),
-            Some(n) => Err(format!(
-                "{} has no variant `{n}`: this patch format has no `variants:` section yet, so the console runs the patch as written",
-                patch.source.name
-            )),
-        }
-    }
-
-    fn save(
-        &self,
-        patch: &Patch,
-        name: &str,
-        description: &str,
-        from: &str,
-        pots: &[PotChange],
-    ) -> Result<String, String> {
-        let settings: Vec<(String, f64)> = pots.iter().map(|c| (c.pot.clone(), c.new)).collect();
-        let body = save::with_settings(&patch.source.text, &patch.file, &settings)
-            .map_err(|e| e.to_string())?;
-        let changes: Vec<(String, f64, f64)> = pots
-            .iter()
-            .filter(|c| c.old.to_bits() != c.new.to_bits())
-            .map(|c| (c.pot.clone(), c.old, c.new))
-            .collect();
-        Ok(format!(
-            "{}{body}",
-            save::header(name, description, from, &changes)
-        ))
-    }
+/// `patch`'s text with `pots` saved as variant `name` (the pots not named
+/// keep their settings). `from` names the file for the record.
+pub fn save(
+    patch: &Patch,
+    name: &str,
+    description: &str,
+    from: &str,
+    pots: &[PotChange],
+) -> Result<String, String> {
+    let settings: Vec<(String, f64)> = pots.iter().map(|c| (c.pot.clone(), c.new)).collect();
+    let body = save::with_settings(&patch.source.text, &patch.file, &settings)
+        .map_err(|e| e.to_string())?;
+    let changes: Vec<(String, f64, f64)> = pots
+        .iter()
+        .filter(|c| c.old.to_bits() != c.new.to_bits())
+        .map(|c| (c.pot.clone(), c.old, c.new))
+        .collect();
+    Ok(format!(
+        "{}{body}",
+        save::header(name, description, from, &changes)
+    ))
 }
