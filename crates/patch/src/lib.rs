@@ -9,6 +9,7 @@ mod diagnostic;
 mod load;
 mod machine;
 mod model;
+pub mod spelling;
 mod variant;
 mod yaml;
 

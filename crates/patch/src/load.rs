@@ -6,6 +6,7 @@ use std::path::Path;
 
 use crate::diagnostic::{Diagnostic, Loc, SourceFile};
 use crate::model::PatchFile;
+use crate::spelling::nearest;
 
 /// Patch files are a few kilobytes; anything past this is refused before
 /// parsing so a wrong file (a trace dump, a binary) cannot eat memory.
@@ -197,8 +198,14 @@ fn classify(e: &serde_saphyr::Error) -> Diagnostic {
         Diagnostic::error("not-a-patch", format!("this is not an anacomp patch file ({msg})"), loc)
             .hint("a patch file is a YAML mapping with `title`, `machine` and `elements`; see docs/patch-format.md")
     } else if msg.starts_with("unknown field") {
-        Diagnostic::error("unknown-field", msg, loc)
-            .hint("check the spelling; docs/patch-format.md lists the fields of each section")
+        let hint = match misspelt_field(&msg) {
+            Some(near) => format!(
+                "did you mean `{near}`? docs/patch-format.md lists the fields of each section"
+            ),
+            None => "check the spelling; docs/patch-format.md lists the fields of each section"
+                .to_string(),
+        };
+        Diagnostic::error("unknown-field", msg, loc).hint(hint)
     } else if msg.starts_with("missing field") {
         Diagnostic::error("missing-field", msg, loc)
             .hint("add the field; docs/patch-format.md shows a complete example")
@@ -214,6 +221,14 @@ fn classify(e: &serde_saphyr::Error) -> Diagnostic {
         Diagnostic::error("yaml-syntax", format!("YAML syntax error: {msg}"), loc)
             .hint("check indentation, brackets and quotes on this line or the one before")
     }
+}
+
+/// The expected field nearest to the unknown one, from serde's message
+/// "unknown field `imput`, expected one of `id`, `kind`, …".
+fn misspelt_field(msg: &str) -> Option<&str> {
+    let field = msg.split('`').nth(1)?;
+    let (_, expected) = msg.split_once("expected")?;
+    nearest(field, expected.split('`').skip(1).step_by(2))
 }
 
 #[cfg(test)]
