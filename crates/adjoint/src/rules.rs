@@ -273,9 +273,12 @@ impl<'a> Builder<'a> {
             }
             // Other inputs into the signal path (the input point's own are cut).
             // References and other constant inputs are biases: they do not enter W.
+            // A second live noise source would be left out of the mean square;
+            // one of intensity 0 is a zero signal, accepted as a bias is.
             for src in e.part.sources().into_iter().filter(|_| i != s) {
                 let j = src.index();
-                if !fwd[j] && self.net.elements[j].kind() == ElementKind::Noise {
+                let live_noise = matches!(self.net.elements[j].part, Part::Noise { intensity, .. } if intensity != 0.0);
+                if !fwd[j] && live_noise {
                     return Err(nonlinear(
                         self.name(j),
                         format!("a second noise source inside the system (it feeds {}); make it the --input, or remove it", e.name),

@@ -358,6 +358,13 @@ fn refuses_what_has_no_adjoint() {
     )
     .unwrap_err();
     assert!(e.to_string().contains("`W`"), "{e}");
+    // The other way round, the second source is silent (intensity 0): it is
+    // a zero signal, so W's weighting function is that of X = −∫W alone.
+    let (_, w) = adjoint_w(&net_of(&two_noises), "W", "X", 1.0);
+    assert!(
+        w.iter().all(|v| (v + 1.0).abs() < 1e-9),
+        "W(t̄) = −1 for one machine integration (tol 1e-9): {w:?}"
+    );
     // The input point's generator is cut off: X (an integrator in a loop with PA,
     // driven by U) as the input of Z = −∫X leaves only Z's integration: W = +1.
     let looped = format!(
