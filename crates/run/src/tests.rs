@@ -237,6 +237,35 @@ fn overload_latched_at_analytic_crossing() {
 }
 
 #[test]
+fn an_overload_from_a_step_that_ends_at_the_reference_is_latched_at_that_step() {
+    // x = 1e-12 + t at dt = 0.25: at t = 1 the output is 1 + 1e-12 MU, at
+    // the reference within the rounding allowance, so not an overload yet;
+    // the next step passes the limit, which it did from its start: the
+    // latch and the halt say t = 1, not the step's end 1.25.
+    let body = "elements:\n  - {id: R, kind: reference, value: -1}\n  - {id: X, kind: integrator, ic: 0.000000000001, inputs: [{from: R}]}\n";
+    let ((na, pa), (nb, pb)) = both_paths(body);
+    for (net, prog) in [(&na, &pa), (&nb, &pb)] {
+        let opts = RunOptions {
+            halt_on_overload: true,
+            ..all(Solver::rk4(0.25).unwrap(), 2.0)
+        };
+        let r = run(net, prog, &opts).unwrap();
+        let o = r.overloads.iter().find(|o| o.element == "X").unwrap();
+        assert!(
+            (o.first_time - 1.0).abs() < 1e-9,
+            "latched at {}",
+            o.first_time
+        );
+        match &r.stop {
+            StopReason::HaltedOnOverload { time, .. } => {
+                assert!((time - 1.0).abs() < 1e-9, "halted at {time}")
+            }
+            s => panic!("expected a halt, got {s:?}"),
+        }
+    }
+}
+
+#[test]
 fn linear_algebraic_loop_in_a_run() {
     // Integrator I = t; loop X = −(I + 4·0.5·X) ⇒ X = −I/3.
     let body = "elements:\n  - {id: R, kind: reference, value: -1}\n  - {id: I, kind: integrator, inputs: [{from: R}]}\n  - {id: X, kind: summer, inputs: [{from: I}, {from: P, gain: 4}]}\n  - {id: P, kind: pot, setting: 0.5, input: X}\n";

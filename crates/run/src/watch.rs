@@ -223,11 +223,14 @@ impl Watch {
         // reference is not an overload because of its last rounding bit.
         if a > self.threshold * (1.0 + 1e-9) && self.latched[i].is_none() {
             let p = prev.abs();
-            // Linear interpolation of |x| over the step places the crossing within it.
-            let tc = if first || p >= a || p > self.threshold {
+            // Linear interpolation of |x| over the step places the crossing
+            // within it. A step that began at the reference (inside the
+            // rounding allowance, so not latched) crossed at its start, not
+            // at its end.
+            let tc = if first || p >= a {
                 t
             } else {
-                t_prev + (t - t_prev) * (self.threshold - p) / (a - p)
+                t_prev + (t - t_prev) * ((self.threshold - p) / (a - p)).max(0.0)
             };
             self.latched[i] = Some(tc);
             // Several outputs may cross in one step: the halt names the earliest,
