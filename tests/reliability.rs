@@ -686,3 +686,77 @@ fn a_sweep_over_variants_resumes_to_the_same_bytes_and_refuses_a_foreign_row() {
     assert_eq!(c, 2, "{err}");
     assert!(err.contains("is not this sweep's"), "{err}");
 }
+
+/// `anacomp ARGS` with stderr on a terminal (a pty from util-linux
+/// `script`), returning what the terminal showed; None without `script`.
+fn on_a_terminal(args: &[&str]) -> Option<String> {
+    let quoted: Vec<String> = std::iter::once(env!("CARGO_BIN_EXE_anacomp"))
+        .chain(args.iter().copied())
+        .map(|a| format!("'{a}'"))
+        .collect();
+    let o = Command::new("script")
+        .args(["-qefc", &quoted.join(" "), "/dev/null"])
+        .current_dir(root())
+        .stdin(Stdio::null())
+        .output()
+        .ok()?;
+    assert!(o.status.success(), "{}", text(&o));
+    Some(text(&o))
+}
+
+#[test]
+fn long_runs_and_monte_carlo_draw_a_progress_bar_on_a_terminal_only() {
+    let out = tempfile::tempdir().unwrap();
+    let dir = out.path().to_str().unwrap();
+    // 3·10⁷ RK4 steps of the oscillator: about a second, so the bar is drawn.
+    let run = [
+        "run",
+        "patchboards/damped-oscillator.yaml",
+        "--out",
+        dir,
+        "--dt",
+        "1e-6",
+        "--until",
+        "30",
+        "--sample",
+        "0.1",
+        "--no-png",
+    ];
+    let Some(shown) = on_a_terminal(&run) else {
+        panic!("NOT RUN: util-linux `script` is missing, so no terminal to draw on");
+    };
+    assert!(
+        shown.contains("/30000 ms"),
+        "no bar over the run's 30 s:\n{shown}"
+    );
+    let piped = anacomp(&run);
+    assert!(piped.status.success(), "{}", text(&piped));
+    assert!(
+        !text(&piped).contains(" ms "),
+        "a bar on a pipe:\n{}",
+        text(&piped)
+    );
+    let mut json = run.to_vec();
+    json.push("--json");
+    let shown = on_a_terminal(&json).unwrap();
+    assert!(!shown.contains("/30000 ms"), "a bar with --json:\n{shown}");
+    let mc = [
+        "stats",
+        "patchboards/er1193-fig16.yaml",
+        "--input",
+        "I",
+        "--output",
+        "BM",
+        "--intensity",
+        "3.14",
+        "--method",
+        "monte-carlo",
+        "--runs",
+        "400",
+    ];
+    let shown = on_a_terminal(&mc).unwrap();
+    assert!(
+        shown.contains("/400 runs"),
+        "no bar over the 400 paths:\n{shown}"
+    );
+}

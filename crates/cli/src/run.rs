@@ -114,14 +114,27 @@ pub fn main(a: RunArgs) -> anyhow::Result<ExitCode> {
                 ))
             })?;
     }
+    // A bar over the problem time, in ms, on a terminal; a run shorter
+    // than 65,536 steps never moves it, and ends before it is drawn.
+    let progress = anacomp_guard::Progress::watched();
+    let ts = net.run.time_scale;
+    let modes = match a.until {
+        Some(u) => anacomp_run::modes_until(&net.run.modes, u * ts),
+        None => net.run.modes.clone(),
+    };
+    let t_end = modes.iter().map(|m| m.duration).sum::<f64>() / ts;
+    let bar = common::progress_bar(a.json, (t_end * 1e3) as u64, "ms", &progress);
     let opts = RunOptions {
         solver: Some(solver),
         until: a.until,
         sample: a.sample,
         halt_on_overload: a.halt_on_overload,
         record: Record::Recorder,
+        progress,
     };
-    let run = anacomp_run::run(net, &prog, &opts).map_err(|e| match e {
+    let run = anacomp_run::run(net, &prog, &opts);
+    drop(bar);
+    let run = run.map_err(|e| match e {
         anacomp_run::RunError::Options(e) => {
             anyhow::Error::from(InputError(format!("error: {}", common::solver_error(&e))))
         }

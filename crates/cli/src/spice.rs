@@ -245,6 +245,7 @@ pub fn main(a: SpiceArgs) -> anyhow::Result<ExitCode> {
             sample: None,
             halt_on_overload: false,
             record: Record::Slots(save.iter().map(|s| s.0).collect()),
+            progress: anacomp_guard::Progress::none(),
         },
     )
     .with_context(|| format!("running {}", a.patch.display()))?;

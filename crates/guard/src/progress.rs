@@ -32,6 +32,14 @@ impl Progress {
         }
     }
 
+    /// Replaces the count: for work that knows how far it is (a run's time)
+    /// rather than how much it did since it last said.
+    pub fn set(&self, n: u64) {
+        if let Some(c) = &self.0 {
+            c.store(n, Ordering::Relaxed);
+        }
+    }
+
     pub fn get(&self) -> u64 {
         self.0.as_ref().map_or(0, |c| c.load(Ordering::Relaxed))
     }

@@ -40,6 +40,9 @@ pub struct RunOptions {
     pub sample: Option<f64>,
     pub halt_on_overload: bool,
     pub record: Record,
+    /// Advanced to the problem time reached, in milliseconds, every 65,536
+    /// steps, for a progress bar.
+    pub progress: anacomp_guard::Progress,
 }
 
 impl Default for RunOptions {
@@ -50,6 +53,7 @@ impl Default for RunOptions {
             sample: None,
             halt_on_overload: false,
             record: Record::Channels,
+            progress: anacomp_guard::Progress::none(),
         }
     }
 }
@@ -358,11 +362,14 @@ impl<'p> RunLoop<'p> {
         };
         self.t = st.t();
         self.steps += 1;
-        // Every 65,536 steps: the check costs nothing next to the steps.
-        if self.steps & 0xFFFF == 0 && anacomp_guard::cancel::interrupted() {
-            return Err(RunError::Interrupted {
-                time: self.t / self.ts,
-            });
+        // Every 65,536 steps: the checks cost nothing next to the steps.
+        if self.steps & 0xFFFF == 0 {
+            self.opts.progress.set((self.t / self.ts * 1e3) as u64);
+            if anacomp_guard::cancel::interrupted() {
+                return Err(RunError::Interrupted {
+                    time: self.t / self.ts,
+                });
+            }
         }
         // The watch first (a non-finite state ends the run), then the
         // samples inside the step, then the halt, which drops the samples
