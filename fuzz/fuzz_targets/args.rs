@@ -1,7 +1,8 @@
 //! Fuzz target: the command line's mini-languages. The first byte picks
 //! one, the rest is its text: `--vary` (one axis, then a pair with the grid
 //! built when the budget allows it), `--set`,
-//! `--shard` and the budget's sizes and counts. Each must give a value or
+//! `--shard`, the budget's sizes and counts, and optimize's `--minimize`,
+//! `--subject-to`, `--bounds` and `--start`. Each must give a value or
 //! a message, never a panic, an unbounded allocation or a hang.
 #![no_main]
 
@@ -10,7 +11,7 @@ use libfuzzer_sys::fuzz_target;
 fuzz_target!(|data: &[u8]| {
     let Some((&pick, rest)) = data.split_first() else { return };
     let Ok(text) = std::str::from_utf8(rest) else { return };
-    match pick % 4 {
+    match pick % 5 {
         0 => {
             let args: Vec<String> = text.splitn(2, '\n').map(str::to_string).collect();
             if let Ok(axes) = anacomp_stats::parse_axes(&args) {
@@ -30,6 +31,15 @@ fuzz_target!(|data: &[u8]| {
                 let r = s.range(1000);
                 assert!(r.start <= r.end && r.end <= 1000);
             }
+        }
+        3 => {
+            use anacomp_optimize::spec;
+            let _ = spec::parse_quantity("--minimize", text, text, 0);
+            let _ = spec::parse_constraint(text);
+            if let Ok(b) = spec::parse_assignments("--bounds", text, true) {
+                assert!(b.iter().all(|(_, v, _)| v.len() == 2));
+            }
+            let _ = spec::parse_assignments("--start", text, false);
         }
         _ => {
             let _ = anacomp_guard::parse_bytes(text);

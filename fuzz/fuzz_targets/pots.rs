@@ -4,20 +4,12 @@
 //! never a panic or a hang.
 #![no_main]
 
-use anacomp_scaling::{forward, reverse, CoefficientSheet, GainRule, MaxValues, PotSheet};
+use anacomp_scaling::PotSheet;
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else { return };
-    let Ok(sheet) = PotSheet::from_yaml_str(text, "fuzz.yaml") else { return };
-    let max = MaxValues::from_yaml_str(include_str!("../../scaling/er1193-max-values.yaml"), "max.yaml")
-        .expect("the shipped sheet loads");
-    let coeffs = CoefficientSheet::from_yaml_str(
-        include_str!("../../scaling/er1193-coefficients.yaml"),
-        "coefficients.yaml",
-    )
-    .expect("the shipped sheet loads")
-    .coefficients();
-    let _ = reverse(&sheet, &max);
-    let _ = forward(&sheet, &coeffs, &max, &GainRule::er1193());
+    let Ok(pots) = PotSheet::from_yaml_str(text, "fuzz.yaml") else { return };
+    let s = anacomp_fuzz::shipped();
+    anacomp_fuzz::both_passes(&pots, &s.max, &s.coefficients);
 });

@@ -1,0 +1,3 @@
+name: my-service
+replicas: 3
+image: nginx
