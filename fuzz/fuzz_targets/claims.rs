@@ -5,7 +5,9 @@
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
-    let Ok(text) = std::str::from_utf8(data) else { return };
+    let Ok(text) = std::str::from_utf8(data) else {
+        return;
+    };
     if let Ok(sheet) = anacomp_claims::ClaimsFile::parse("fuzz.yaml", text) {
         for (name, _) in &sheet.modes {
             assert!(sheet.mode_index(name).is_some());

@@ -7,8 +7,12 @@ use anacomp_scaling::CoefficientSheet;
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
-    let Ok(text) = std::str::from_utf8(data) else { return };
-    let Ok(sheet) = CoefficientSheet::from_yaml_str(text, "fuzz.yaml") else { return };
+    let Ok(text) = std::str::from_utf8(data) else {
+        return;
+    };
+    let Ok(sheet) = CoefficientSheet::from_yaml_str(text, "fuzz.yaml") else {
+        return;
+    };
     let s = anacomp_fuzz::shipped();
     anacomp_fuzz::both_passes(&s.pots, &s.max, &sheet.coefficients());
 });

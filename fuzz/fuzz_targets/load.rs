@@ -14,8 +14,12 @@ fn lower(patch: &Patch) {
 }
 
 fuzz_target!(|data: &[u8]| {
-    let Ok(text) = std::str::from_utf8(data) else { return };
-    let Ok(patch) = anacomp_patch::load_str("fuzz.yaml", text) else { return };
+    let Ok(text) = std::str::from_utf8(data) else {
+        return;
+    };
+    let Ok(patch) = anacomp_patch::load_str("fuzz.yaml", text) else {
+        return;
+    };
     lower(&patch);
     let _ = patch.variant_section_problems();
     // A patch may declare many variants; a handful covers the overlay code.

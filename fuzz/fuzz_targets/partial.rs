@@ -10,7 +10,9 @@ use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
     let path = PathBuf::from("fuzz.json");
-    let Ok(raw) = parse_partial(data, &path) else { return };
+    let Ok(raw) = parse_partial(data, &path) else {
+        return;
+    };
     if let Ok(p) = raw.clone().typed::<MonteCarloSums>(&path) {
         if let Ok(m) = merge(vec![(path.clone(), p)]) {
             let _ = m.payload.finish();

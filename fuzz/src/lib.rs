@@ -4,7 +4,9 @@
 
 use std::sync::OnceLock;
 
-use anacomp_scaling::{forward, reverse, Coefficients, CoefficientSheet, GainRule, MaxValues, PotSheet};
+use anacomp_scaling::{
+    forward, reverse, CoefficientSheet, Coefficients, GainRule, MaxValues, PotSheet,
+};
 
 /// The report's three sheets as the binary ships them.
 pub struct Shipped {
