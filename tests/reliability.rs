@@ -705,7 +705,7 @@ fn on_a_terminal(args: &[&str]) -> Option<String> {
 }
 
 #[test]
-fn long_runs_and_monte_carlo_draw_a_progress_bar_on_a_terminal_only() {
+fn long_runs_monte_carlo_and_estimators_show_progress_on_a_terminal_only() {
     let out = tempfile::tempdir().unwrap();
     let dir = out.path().to_str().unwrap();
     // 3·10⁷ RK4 steps of the oscillator: about a second, so the bar is drawn.
@@ -758,5 +758,29 @@ fn long_runs_and_monte_carlo_draw_a_progress_bar_on_a_terminal_only() {
     assert!(
         shown.contains("/400 runs"),
         "no bar over the 400 paths:\n{shown}"
+    );
+    // An estimator of unknown length gets a spinner with the elapsed time.
+    let adjoint = [
+        "stats",
+        "patchboards/er1193-fig16.yaml",
+        "--input",
+        "I",
+        "--output",
+        "BM",
+        "--intensity",
+        "3.14",
+        "--method",
+        "adjoint",
+        "--dt",
+        "1e-4",
+    ];
+    let shown = on_a_terminal(&adjoint).unwrap();
+    assert!(
+        shown.contains("adjoint to t2 = 10 s"),
+        "no spinner:\n{shown}"
+    );
+    assert!(
+        !text(&anacomp(&adjoint)).contains("adjoint to t2"),
+        "a spinner on a pipe"
     );
 }

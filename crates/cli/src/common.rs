@@ -246,6 +246,34 @@ pub fn progress_bar(
     })
 }
 
+/// A spinner with the elapsed time, for work whose length is not known in
+/// advance (an estimator, ngspice), on stderr by a thread while the guard
+/// lives; none unless stderr is a terminal and `json` is off.
+pub fn spinner(json: bool, what: &str) -> Option<ProgressGuard> {
+    use std::io::IsTerminal;
+    if json || !std::io::stderr().is_terminal() {
+        return None;
+    }
+    let bar = indicatif::ProgressBar::new_spinner();
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(&format!("{{spinner}} {what} {{elapsed}}"))
+            .expect("template"),
+    );
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let (b, s) = (bar.clone(), stop.clone());
+    let thread = std::thread::spawn(move || {
+        while !s.load(std::sync::atomic::Ordering::Relaxed) {
+            b.tick();
+            std::thread::sleep(std::time::Duration::from_millis(100));
+        }
+        b.finish_and_clear();
+    });
+    Some(ProgressGuard {
+        stop,
+        thread: Some(thread),
+    })
+}
+
 /// Stops and clears a [`progress_bar`] when dropped.
 pub struct ProgressGuard {
     stop: std::sync::Arc<std::sync::atomic::AtomicBool>,

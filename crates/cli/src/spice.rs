@@ -201,12 +201,14 @@ pub fn main(a: SpiceArgs) -> anyhow::Result<ExitCode> {
 
     let data_path = a.out.join(&data_file);
     let _ = std::fs::remove_file(&data_path);
-    let output = match Command::new("ngspice")
+    let spin = crate::common::spinner(a.json, "ngspice");
+    let output = Command::new("ngspice")
         .arg("-b")
         .arg(format!("{stem}.cir"))
         .current_dir(&a.out)
-        .output()
-    {
+        .output();
+    drop(spin);
+    let output = match output {
         Ok(o) => o,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
             eprintln!(

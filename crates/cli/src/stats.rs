@@ -273,6 +273,10 @@ pub fn main(a: StatsArgs) -> anyhow::Result<ExitCode> {
             "note: --linearize: the Lyapunov estimate is of the patch's tangent linearization at rest (every integrator at 0, the input at 0)"
         );
     }
+    let spin = crate::common::spinner(
+        a.json,
+        &format!("{} to t2 = {} s", req.estimator.name(), req.t2),
+    );
     let (res, gains) = if req.estimator == Estimator::StatisticalLinearization {
         let mut r =
             anacomp_stats::statistical_linearization(net, &req, &[req.t2]).map_err(stats_error)?;
@@ -280,6 +284,7 @@ pub fn main(a: StatsArgs) -> anyhow::Result<ExitCode> {
     } else {
         (output_stats(net, &req).map_err(stats_error)?, Vec::new())
     };
+    drop(spin);
     if let Some(out) = &a.shard.out {
         write_result(out, identity, &ctx, &res)?;
     }
