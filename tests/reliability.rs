@@ -704,6 +704,24 @@ fn on_a_terminal(args: &[&str]) -> Option<String> {
     Some(text(&o))
 }
 
+/// `stats` of BM on Figure 16 at the report's intensity, by `method`.
+fn fig16_stats<'a>(method: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
+    let mut args = vec![
+        "stats",
+        "patchboards/er1193-fig16.yaml",
+        "--input",
+        "I",
+        "--output",
+        "BM",
+        "--intensity",
+        "3.14",
+        "--method",
+        method,
+    ];
+    args.extend_from_slice(extra);
+    args
+}
+
 #[test]
 fn long_runs_monte_carlo_and_estimators_show_progress_on_a_terminal_only() {
     let out = tempfile::tempdir().unwrap();
@@ -740,40 +758,14 @@ fn long_runs_monte_carlo_and_estimators_show_progress_on_a_terminal_only() {
     json.push("--json");
     let shown = on_a_terminal(&json).unwrap();
     assert!(!shown.contains("/30000 ms"), "a bar with --json:\n{shown}");
-    let mc = [
-        "stats",
-        "patchboards/er1193-fig16.yaml",
-        "--input",
-        "I",
-        "--output",
-        "BM",
-        "--intensity",
-        "3.14",
-        "--method",
-        "monte-carlo",
-        "--runs",
-        "400",
-    ];
+    let mc = fig16_stats("monte-carlo", &["--runs", "400"]);
     let shown = on_a_terminal(&mc).unwrap();
     assert!(
         shown.contains("/400 runs"),
         "no bar over the 400 paths:\n{shown}"
     );
     // An estimator of unknown length gets a spinner with the elapsed time.
-    let adjoint = [
-        "stats",
-        "patchboards/er1193-fig16.yaml",
-        "--input",
-        "I",
-        "--output",
-        "BM",
-        "--intensity",
-        "3.14",
-        "--method",
-        "adjoint",
-        "--dt",
-        "1e-4",
-    ];
+    let adjoint = fig16_stats("adjoint", &["--dt", "1e-4"]);
     let shown = on_a_terminal(&adjoint).unwrap();
     assert!(
         shown.contains("adjoint to t2 = 10 s"),
