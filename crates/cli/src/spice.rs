@@ -207,12 +207,14 @@ pub fn main(a: SpiceArgs) -> anyhow::Result<ExitCode> {
 
     let data_path = a.out.join(&data_file);
     let _ = std::fs::remove_file(&data_path);
-    let output = match Command::new("ngspice")
+    let spin = crate::common::spinner(a.json, "ngspice");
+    let output = Command::new("ngspice")
         .arg("-b")
         .arg(format!("{stem}.cir"))
         .current_dir(&a.out)
-        .output()
-    {
+        .output();
+    drop(spin);
+    let output = match output {
         Ok(o) => o,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
             eprintln!(
@@ -251,6 +253,7 @@ pub fn main(a: SpiceArgs) -> anyhow::Result<ExitCode> {
             sample: None,
             halt_on_overload: false,
             record: Record::Slots(save.iter().map(|s| s.0).collect()),
+            progress: anacomp_guard::Progress::none(),
         },
     )
     .with_context(|| format!("running {}", a.patch.display()))?;
