@@ -145,7 +145,7 @@ pub(crate) struct TrackHold {
 pub struct Program {
     /// Element slots, the constant-one slot, then the switching elements'
     /// held values (limiter regimes, track-and-hold values).
-    pub(crate) n_slots: usize,
+    pub(crate) n_values: usize,
     pub(crate) n_elements: usize,
     pub(crate) tape: Vec<Op>,
     pub(crate) terms: Vec<Term>,
@@ -477,7 +477,7 @@ impl Program {
         let n_slots = extra as usize;
         let tape = order_by_level(tape, &loops, &terms, &tables, n_slots);
         let mut prog = Program {
-            n_slots,
+            n_values: n_slots,
             n_elements: n,
             derivs,
             tape,
@@ -534,7 +534,7 @@ impl Program {
     /// source is a slot, every folded column an input.
     fn check_indices(&self) {
         assert!(
-            self.terms.iter().all(|t| (t.src as usize) < self.n_slots),
+            self.terms.iter().all(|t| (t.src as usize) < self.n_values),
             "term source out of range"
         );
         let width = self.states.len() + 1 + self.noises.len();
@@ -549,7 +549,7 @@ impl Program {
                 e.iter().all(|&(c, _)| (c as usize) < width),
                 "folded column out of range"
             );
-            assert!(ends.iter().all(|&(s, _)| (s as usize) < self.n_slots));
+            assert!(ends.iter().all(|&(s, _)| (s as usize) < self.n_values));
         }
     }
 
@@ -585,7 +585,7 @@ impl Program {
 
     /// The order in which computed slots are written (loop members in block order).
     pub fn evaluation_order(&self) -> Vec<u32> {
-        let mut v = Vec::with_capacity(self.n_slots);
+        let mut v = Vec::with_capacity(self.n_values);
         for op in &self.tape {
             match op {
                 Op::Loop { index } => {

@@ -43,7 +43,7 @@ const NEWTON_MAX_ITER: usize = 50;
 
 impl Program {
     pub fn new_workspace(&self) -> Workspace {
-        let mut values = vec![0.0; self.n_slots];
+        let mut values = vec![0.0; self.n_values];
         for &(s, v) in &self.constants {
             values[s as usize] = v;
         }
@@ -501,7 +501,7 @@ pub(crate) fn lin(terms: &[crate::compile::Term], v: &[f64]) -> f64 {
     for t in terms {
         debug_assert!((t.src as usize) < v.len());
         // SAFETY: `Program::compile` only emits sources that are slots of the
-        // netlist, and every workspace has exactly `n_slots` values
+        // netlist, and every workspace has exactly `n_values` values
         // (`Program::check_indices` asserts both at compile time).
         acc += t.coef * unsafe { *v.get_unchecked(t.src as usize) };
     }

@@ -83,7 +83,7 @@ impl Program {
         let n_states = self.states.len();
         let n_noise = self.noises.len();
         let one = n_states as u32;
-        let mut rows: Vec<Vec<(u32, f64)>> = vec![Vec::new(); self.n_slots];
+        let mut rows: Vec<Vec<(u32, f64)>> = vec![Vec::new(); self.n_values];
         for (k, &(s, _)) in self.states.iter().enumerate() {
             rows[s as usize] = vec![(k as u32, 1.0)];
         }

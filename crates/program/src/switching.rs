@@ -45,7 +45,7 @@ impl Program {
         let l = &self.limiters[(k - nc) / 2];
         let u = lin(&self.terms[l.start as usize..l.end as usize], v);
         let r = v[l.regime as usize];
-        match ((k - nc) % 2 == 0, r) {
+        match ((k - nc).is_multiple_of(2), r) {
             (true, r) if r > 0.0 => u - l.hi,
             (true, _) => l.hi - u,
             (false, r) if r < 0.0 => l.lo - u,
@@ -70,7 +70,7 @@ impl Program {
         }
         let l = &self.limiters[(k - nc) / 2];
         let r = &mut v[l.regime as usize];
-        *r = match ((k - nc) % 2 == 0, *r) {
+        *r = match ((k - nc).is_multiple_of(2), *r) {
             (true, r) if r > 0.0 => 0.0,
             (true, _) => 1.0,
             (false, r) if r < 0.0 => 0.0,
@@ -175,7 +175,7 @@ impl Program {
         for c in &self.comparators {
             to.values[c.slot as usize] = from.values[c.slot as usize];
         }
-        let held = self.n_elements + 1..self.n_slots;
+        let held = self.n_elements + 1..self.n_values;
         to.values[held.clone()].copy_from_slice(&from.values[held]);
     }
 
