@@ -815,6 +815,7 @@ impl<'a> Builder<'a> {
             }),
             run: Some(Sp::new(run_spec(net, self.t2_machine))),
             variants: Vec::new(),
+            sheets: None,
         };
         Adjoint {
             file,

@@ -13,6 +13,7 @@ use clap::Args;
 use serde::Serialize;
 
 use crate::common::{self, InputError};
+use crate::sheets::{self, Kind, PatchSheets, Sheet};
 
 /// Decide the claims of a claims sheet on a patch, or search the open signs.
 #[derive(Args)]
@@ -24,9 +25,10 @@ pub struct ClaimsArgs {
     pub patch: PathBuf,
     #[command(flatten)]
     pub variant: common::VariantArg,
-    /// The claims sheet.
-    #[arg(long, default_value = "scaling/er1193-claims.yaml")]
-    pub claims: PathBuf,
+    /// The claims sheet (default: the patch's `sheets: claims:`, else the
+    /// built-in ER-1193 sheet).
+    #[arg(long, value_name = "FILE")]
+    pub claims: Option<PathBuf>,
     /// Score every combination of the signs of the sheet's open pots.
     #[arg(long)]
     pub search: bool,
@@ -49,12 +51,27 @@ fn input<E: std::fmt::Display>(e: E) -> anyhow::Error {
     InputError(format!("error: {e}")).into()
 }
 
-/// The claims sheet and the max-value sheet it names (relative to it).
-pub fn load_sheets(path: &Path) -> anyhow::Result<(ClaimsFile, MaxValues)> {
-    let spec = ClaimsFile::load(path).map_err(input)?;
-    let dir = path.parent().unwrap_or(Path::new("."));
-    let max = MaxValues::load(dir.join(&spec.max_values)).map_err(input)?;
-    Ok((spec, max))
+/// The claims sheet and the max-value sheet it names (relative to it; the
+/// built-in claims sheet names the built-in max values).
+pub fn load_sheets(sheet: &Sheet) -> anyhow::Result<(ClaimsFile, MaxValues)> {
+    let spec = ClaimsFile::parse(&sheet.name, &sheet.text).map_err(input)?;
+    let max = match &sheet.path {
+        Some(path) => {
+            let dir = path.parent().unwrap_or(Path::new("."));
+            Sheet::resolve(Kind::MaxValues, Some(&dir.join(&spec.max_values)), None)?
+        }
+        None => {
+            let (builtin, _) = Kind::MaxValues.builtin();
+            if Path::new(builtin).file_name() != Path::new(&spec.max_values).file_name() {
+                return Err(input(format!(
+                    "{}: names max values `{}`, which is not built in",
+                    sheet.name, spec.max_values
+                )));
+            }
+            Sheet::resolve(Kind::MaxValues, None, None)?
+        }
+    };
+    Ok((spec, max.max_values()?))
 }
 
 #[derive(Serialize)]
@@ -127,8 +144,17 @@ fn root(r: &anacomp_claims::C64) -> String {
 }
 
 pub fn main(a: ClaimsArgs) -> anyhow::Result<ExitCode> {
-    let (spec, max) = load_sheets(&a.claims)?;
     let patch = common::load_patch(&a.patch, None)?;
+    let sheet = Sheet::resolve(
+        Kind::Claims,
+        a.claims.as_deref(),
+        Some(PatchSheets {
+            file: &patch.source.name,
+            sheets: patch.file.sheets.as_ref(),
+        }),
+    )?;
+    sheets::announce(&[&sheet]);
+    let (spec, max) = load_sheets(&sheet)?;
     let reading = PatchReading::new(&patch, a.variant.name(), &spec).map_err(input)?;
     if !a.search {
         let ids = open_pots(&spec);

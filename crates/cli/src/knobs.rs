@@ -8,12 +8,10 @@ use std::path::{Path, PathBuf};
 
 use anacomp_netlist::{validate, Netlist, Part, ValidateOptions};
 use anacomp_patch::{PatchFile, Sp};
-use anacomp_scaling::{
-    apply_settings, forward, CoefficientSheet, Coefficients, GainRule, MaxValues, PotSheet,
-};
+use anacomp_scaling::{apply_settings, forward, Coefficients, GainRule, MaxValues, PotSheet};
 
 use crate::common::{self, InputError};
-use crate::scale::Sheets;
+use crate::sheets::{self, PatchSheets, Sheets};
 
 /// How one parameter reaches the patch.
 #[derive(Debug, Clone, Copy)]
@@ -50,7 +48,7 @@ impl Knobs {
         l: &common::Loaded,
         names: &[String],
         sheets: &Sheets,
-        coefficients: &Path,
+        coefficients: Option<&Path>,
         flag: &str,
         variant: Option<&str>,
     ) -> anyhow::Result<Knobs> {
@@ -82,19 +80,24 @@ impl Knobs {
             .collect::<Result<_, _>>()?;
         let mut inputs = Vec::new();
         let forward = if needs_sheets {
-            let sheet = PotSheet::load(&sheets.pots).map_err(|e| bad(e.to_string()))?;
-            let max = common::max_values_of_patch(
-                net,
-                &MaxValues::load(&sheets.max).map_err(|e| bad(e.to_string()))?,
-            );
-            let coeffs = CoefficientSheet::load(coefficients)
-                .map_err(|e| bad(e.to_string()))?
-                .coefficients();
+            let f = sheets::Forward::resolve(
+                sheets,
+                Some(coefficients),
+                Some(PatchSheets {
+                    file: &l.file.name,
+                    sheets: base.sheets.as_ref(),
+                }),
+            )?;
+            f.announce();
+            let coef_sheet = f.coefficients.as_ref().expect("asked for");
+            let sheet = f.pots.pots()?;
+            let max = common::max_values_of_patch(net, &f.max.max_values()?);
+            let coeffs = coef_sheet.coefficients()?.coefficients();
             for (name, k) in names.iter().zip(&knobs) {
                 if matches!(k, Knob::Coefficient) && coeffs.get(name).is_none() {
                     return Err(bad(format!(
                         "{flag} {name}: neither a pot of the patch nor a coefficient of {}; coefficients: {}",
-                        coefficients.display(),
+                        coef_sheet.name,
                         coeffs.iter().map(|(k, _)| k).collect::<Vec<_>>().join(", ")
                     )));
                 }
@@ -113,9 +116,7 @@ impl Knobs {
                 .filter(|(_, e)| e.coefficient.symbols().any(|s| varied.contains(&s)))
                 .map(|(p, _)| p.number)
                 .collect();
-            for p in [&sheets.pots, &sheets.max, &coefficients.to_path_buf()] {
-                inputs.push(p.clone());
-            }
+            inputs.extend(f.files());
             Some(Forward {
                 sheet,
                 max,

@@ -19,6 +19,7 @@ mod pots;
 mod run;
 mod scale;
 mod shard;
+mod sheets;
 mod slurm;
 mod spice;
 mod stats;

@@ -21,7 +21,7 @@ use serde::Serialize;
 
 use crate::common::{self, InputError};
 use crate::knobs::Knobs;
-use crate::scale::Sheets;
+use crate::sheets::Sheets;
 
 /// Minimize 3σ (or σ, or the mean square) of an output over pot settings or coefficients.
 #[derive(Args)]
@@ -79,8 +79,10 @@ pub struct OptimizeArgs {
     pub allow_unstable: bool,
     #[command(flatten)]
     pub sheets: Sheets,
-    #[arg(long, default_value = "scaling/er1193-coefficients.yaml")]
-    pub coefficients: PathBuf,
+    /// The physical coefficients (default: the patch's `sheets: coefficients:`,
+    /// else the built-in ER-1193 sheet).
+    #[arg(long, value_name = "FILE")]
+    pub coefficients: Option<PathBuf>,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -223,7 +225,7 @@ pub fn main(a: OptimizeArgs) -> anyhow::Result<ExitCode> {
         &l,
         &over,
         &a.sheets,
-        &a.coefficients,
+        a.coefficients.as_deref(),
         "--over",
         a.variant.name(),
     )

@@ -6,14 +6,15 @@ use std::process::ExitCode;
 
 use anacomp_run::{Record, RunOptions};
 use anacomp_scaling::{
-    apply_settings, forward, reverse, round_up_nice, time_scale_patch, CoefficientSheet, GainRule,
-    MaxValues, PotSheet, TimeScale,
+    apply_settings, forward, reverse, round_up_nice, time_scale_patch, GainRule, MaxValues,
+    PotSheet, TimeScale,
 };
 use anyhow::Context;
 use clap::{Args, Subcommand};
 use serde::Serialize;
 
 use crate::common::{self, InputError};
+use crate::sheets::{self, PatchSheets, Sheets};
 
 /// Scale a problem onto the machine, or read a machine setup back.
 #[derive(Args)]
@@ -25,25 +26,16 @@ pub struct ScaleArgs {
     pub command: ScaleCommand,
 }
 
-#[derive(Args, Clone)]
-pub struct Sheets {
-    /// The pot sheet.
-    #[arg(long, default_value = "scaling/er1193-pots.yaml")]
-    pub pots: PathBuf,
-    /// The max-value table.
-    #[arg(long, default_value = "scaling/er1193-max-values.yaml")]
-    pub max: PathBuf,
-}
-
 #[derive(Subcommand)]
 pub enum ScaleCommand {
     /// Physical coefficients + max values → pot settings and input gains.
     Forward {
         #[command(flatten)]
         sheets: Sheets,
-        /// The physical coefficients.
-        #[arg(long, default_value = "scaling/er1193-coefficients.yaml")]
-        coefficients: PathBuf,
+        /// The physical coefficients (default: the patch's `sheets: coefficients:`,
+        /// else the built-in ER-1193 sheet).
+        #[arg(long, value_name = "FILE")]
+        coefficients: Option<PathBuf>,
         /// Override a coefficient, e.g. g2=0.023 (repeatable).
         #[arg(long = "set", value_name = "SYMBOL=VALUE")]
         set: Vec<String>,
@@ -107,11 +99,9 @@ fn input<E: std::fmt::Display>(e: E) -> anyhow::Error {
     InputError(format!("error: {e}")).into()
 }
 
-fn load_sheets(s: &Sheets) -> anyhow::Result<(PotSheet, MaxValues)> {
-    Ok((
-        PotSheet::load(&s.pots).map_err(input)?,
-        MaxValues::load(&s.max).map_err(input)?,
-    ))
+fn load_sheets(f: &sheets::Forward) -> anyhow::Result<(PotSheet, MaxValues)> {
+    f.announce();
+    Ok((f.pots.pots()?, f.max.max_values()?))
 }
 
 /// Writes a generated patch after checking that it loads and validates.
@@ -148,10 +138,20 @@ pub fn main(a: ScaleArgs) -> anyhow::Result<ExitCode> {
             output,
             json,
         } => {
-            let (sheet, max) = load_sheets(&sheets)?;
-            let mut coeffs = CoefficientSheet::load(&coefficients)
-                .map_err(input)?
-                .coefficients();
+            // With a patch, the sheets it names are the defaults.
+            let patched = match &patch {
+                Some(p) => Some(common::load_variant(p, variant.name(), false)?),
+                None => None,
+            };
+            let spec = patched.as_ref().and_then(|l| sheets::of_patch(&l.file));
+            let at = patched.as_ref().map(|l| PatchSheets {
+                file: &l.file.name,
+                sheets: spec.as_ref(),
+            });
+            let f = sheets::Forward::resolve(&sheets, Some(coefficients.as_deref()), at)?;
+            let coef_sheet = f.coefficients.as_ref().expect("asked for");
+            let (sheet, max) = load_sheets(&f)?;
+            let mut coeffs = coef_sheet.coefficients()?.coefficients();
             for s in &set {
                 let (k, v) = s
                     .split_once('=')
@@ -163,17 +163,13 @@ pub fn main(a: ScaleArgs) -> anyhow::Result<ExitCode> {
                 if coeffs.get(k.trim()).is_none() {
                     return Err(input(format!(
                         "--set {s}: no coefficient `{k}` in {}; known: {}",
-                        coefficients.display(),
+                        coef_sheet.name,
                         coeffs.iter().map(|(k, _)| k).collect::<Vec<_>>().join(", ")
                     )));
                 }
                 coeffs.insert(k.trim(), v);
             }
             // With a patch, the patch's own max values (its operator's rescaling) count.
-            let patched = match &patch {
-                Some(p) => Some(common::load_variant(p, variant.name(), false)?),
-                None => None,
-            };
             let max = match &patched {
                 Some(l) => common::max_values_of_patch(&l.net, &max),
                 None => max,
@@ -246,7 +242,8 @@ pub fn main(a: ScaleArgs) -> anyhow::Result<ExitCode> {
             }
         }
         ScaleCommand::Reverse { sheets, json } => {
-            let (sheet, max) = load_sheets(&sheets)?;
+            let f = sheets::Forward::resolve(&sheets, None, None)?;
+            let (sheet, max) = load_sheets(&f)?;
             let rev = reverse(&sheet, &max).map_err(input)?;
             if json {
                 let map: serde_json::Map<String, serde_json::Value> = rev

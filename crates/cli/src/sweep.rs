@@ -10,15 +10,15 @@ use std::process::ExitCode;
 use anacomp_netlist::{validate, ElementKind, Netlist, ValidateOptions};
 use anacomp_patch::{PatchFile, Sp};
 use anacomp_run::{Curve, Sheet};
-use anacomp_scaling::{apply_settings, forward, CoefficientSheet, GainRule, MaxValues, PotSheet};
+use anacomp_scaling::{apply_settings, forward, GainRule, MaxValues, PotSheet};
 use anacomp_shard::Command;
 use anacomp_stats::{output_stats, PointResult, PointRow, StatsRequest, SweepPoints};
 use clap::Args;
 use serde::{Deserialize, Serialize};
 
 use crate::common::{self, InputError};
-use crate::scale::Sheets;
 use crate::shard::{self as sharding, ShardArgs};
+use crate::sheets::{self, PatchSheets, Sheets};
 use crate::stats::NoiseQuery;
 
 /// Re-run `stats` over a grid of parameters.
@@ -40,8 +40,10 @@ pub struct SweepArgs {
     pub vary: Vec<String>,
     #[command(flatten)]
     pub sheets: Sheets,
-    #[arg(long, default_value = "scaling/er1193-coefficients.yaml")]
-    pub coefficients: PathBuf,
+    /// The physical coefficients (default: the patch's `sheets: coefficients:`,
+    /// else the built-in ER-1193 sheet).
+    #[arg(long, value_name = "FILE")]
+    pub coefficients: Option<PathBuf>,
     /// Write the X-Y plot here (with two --vary, one file per output: NAME-OUTPUT.png).
     #[arg(long)]
     pub png: Option<PathBuf>,
@@ -157,6 +159,8 @@ pub fn main(a: SweepArgs) -> anyhow::Result<ExitCode> {
     let text =
         anacomp_patch::load_str(&l.file.name, &l.file.text).map_err(|e| bad(e.to_string()))?;
     let mut boards = Vec::with_capacity(variants.len());
+    // The sheets, resolved (and announced) once, when a board needs them.
+    let mut fwd: Option<sheets::Forward> = None;
     for v in &variants {
         let patch = match v {
             Some(v) => text
@@ -165,20 +169,22 @@ pub fn main(a: SweepArgs) -> anyhow::Result<ExitCode> {
             None => text.clone(),
         };
         let net = common::validated(&patch, false)?.net;
-        boards.push(board(&a, &axes, net, patch.file)?);
+        let at = PatchSheets {
+            file: &l.file.name,
+            sheets: text.file.sheets.as_ref(),
+        };
+        boards.push(board(&a, &axes, net, patch.file, &mut fwd, at)?);
     }
     let needs_sheets = boards[0].sheets.is_some();
     // The observation time of the first board, for every board.
     let base_req = a.query.request(&boards[0].net);
     let t2 = base_req.t2;
     let mut sheet_hashes = Vec::new();
-    if needs_sheets {
-        for p in [&a.sheets.pots, &a.sheets.max, &a.coefficients] {
-            let bytes = anacomp_guard::read_capped(p, anacomp_guard::MAX_SHEET_BYTES, "sheet")
-                .map_err(|e| bad(e.to_string()))?;
+    if let (true, Some(f)) = (needs_sheets, &fwd) {
+        for s in f.all() {
             sheet_hashes.push(SheetHash {
-                path: p.display().to_string(),
-                sha256: anacomp_shard::sha256_hex(&bytes),
+                path: s.name.clone(),
+                sha256: anacomp_shard::sha256_hex(s.text.as_bytes()),
             });
         }
     }
@@ -229,14 +235,9 @@ pub fn main(a: SweepArgs) -> anyhow::Result<ExitCode> {
         total,
         &ctx,
     );
+    let sheet_files = fwd.as_ref().map(|f| f.files()).unwrap_or_default();
     let mut inputs = vec![a.patch.as_path()];
-    if needs_sheets {
-        inputs.extend([
-            a.sheets.pots.as_path(),
-            a.sheets.max.as_path(),
-            a.coefficients.as_path(),
-        ]);
-    }
+    inputs.extend(sheet_files.iter().map(|p| p.as_path()));
     for out in [&a.shard.out, &a.csv, &a.png].into_iter().flatten() {
         anacomp_guard::check_output(out).map_err(|e| bad(e.to_string()))?;
         sharding::refuse_overwrite(out, &inputs)?;
@@ -412,7 +413,14 @@ pub fn main(a: SweepArgs) -> anyhow::Result<ExitCode> {
 
 /// Resolves how each varied name reaches one board, and loads the sheets
 /// (with the board's own max values) when a coefficient is varied.
-fn board(a: &SweepArgs, axes: &[Axis], net: Netlist, file: PatchFile) -> anyhow::Result<Board> {
+fn board(
+    a: &SweepArgs,
+    axes: &[Axis],
+    net: Netlist,
+    file: PatchFile,
+    fwd: &mut Option<sheets::Forward>,
+    at: PatchSheets,
+) -> anyhow::Result<Board> {
     let bad = |m: String| anyhow::Error::from(InputError(format!("error: {m}")));
     let mut needs_sheets = false;
     let knobs: Vec<Knob> = axes
@@ -431,20 +439,22 @@ fn board(a: &SweepArgs, axes: &[Axis], net: Netlist, file: PatchFile) -> anyhow:
         })
         .collect::<Result<_, _>>()?;
     let sheets = if needs_sheets {
-        let sheet = PotSheet::load(&a.sheets.pots).map_err(|e| bad(e.to_string()))?;
-        let max = common::max_values_of_patch(
-            &net,
-            &MaxValues::load(&a.sheets.max).map_err(|e| bad(e.to_string()))?,
-        );
-        let coeffs = CoefficientSheet::load(&a.coefficients)
-            .map_err(|e| bad(e.to_string()))?
-            .coefficients();
+        if fwd.is_none() {
+            let f = sheets::Forward::resolve(&a.sheets, Some(a.coefficients.as_deref()), Some(at))?;
+            f.announce();
+            *fwd = Some(f);
+        }
+        let f = fwd.as_ref().expect("resolved above");
+        let coef_sheet = f.coefficients.as_ref().expect("asked for");
+        let sheet = f.pots.pots()?;
+        let max = common::max_values_of_patch(&net, &f.max.max_values()?);
+        let coeffs = coef_sheet.coefficients()?.coefficients();
         for (ax, k) in axes.iter().zip(&knobs) {
             if matches!(k, Knob::Coefficient) && coeffs.get(&ax.name).is_none() {
                 return Err(bad(format!(
                     "--vary {}: neither a pot of the patch nor a coefficient of {}; coefficients: {}",
                     ax.name,
-                    a.coefficients.display(),
+                    coef_sheet.name,
                     coeffs.iter().map(|(k, _)| k).collect::<Vec<_>>().join(", ")
                 )));
             }

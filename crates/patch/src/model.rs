@@ -70,6 +70,25 @@ pub struct PatchFile {
     /// machine or the recorder changed (crate::variant).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub variants: Vec<Sp<VariantSpec>>,
+    /// The scaling sheets this patch goes with, by paths relative to the
+    /// patch file; a command's `--pots`/`--max`/`--coefficients`/`--claims`
+    /// win over them, and the built-in ER-1193 sheets stand in for any not named.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sheets: Option<SheetsSpec>,
+}
+
+/// `sheets:`: the patch's own scaling sheets, each a path relative to the patch file.
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SheetsSpec {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pots: Option<Sp<String>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_values: Option<Sp<String>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub coefficients: Option<Sp<String>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub claims: Option<Sp<String>>,
 }
 
 /// The computer the patch was drawn for. A `preset` fills in the rest; any

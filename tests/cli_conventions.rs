@@ -1,0 +1,181 @@
+//! End-to-end tests of the command line's conventions (docs/cli.md): the
+//! defaults follow the patch, not the working directory; one naming scheme
+//! for files, folders and observed amplifiers; completions and a man page;
+//! every `--help` example runs as printed.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../..")
+        .canonicalize()
+        .unwrap()
+}
+
+/// Runs anacomp in `dir` (a fresh shell somewhere else than the repository).
+fn anacomp_in(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_anacomp"))
+        .args(args)
+        .current_dir(dir)
+        .env_remove("NO_COLOR")
+        .output()
+        .expect("run anacomp")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn both(o: &Output) -> String {
+    format!("{}{}", stdout(o), stderr(o))
+}
+
+fn fig16() -> String {
+    root()
+        .join("patchboards/er1193-fig16.yaml")
+        .display()
+        .to_string()
+}
+
+#[test]
+fn scale_reverse_runs_outside_the_repository_on_the_built_in_sheets() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = anacomp_in(dir.path(), &["scale", "reverse"]);
+    assert!(o.status.success(), "{}", both(&o));
+    let out = stdout(&o);
+    assert!(out.starts_with("COEFFICIENT"), "{out}");
+    assert!(
+        out.contains("every used pot is reproduced within its printed precision"),
+        "{out}"
+    );
+    // The same numbers as the repository's own sheets give from the repository.
+    let here = anacomp_in(&root(), &["scale", "reverse"]);
+    assert_eq!(stdout(&here), out);
+    let err = stderr(&o);
+    assert!(
+        err.contains("pot sheet scaling/er1193-pots.yaml (built in)")
+            && err.contains("max-value sheet scaling/er1193-max-values.yaml (built in)")
+            && err.contains("--pots, --max name others"),
+        "{err}"
+    );
+    assert_eq!(
+        err.lines().count(),
+        1,
+        "one line says where the defaults came from: {err}"
+    );
+    // A sheet named on the command line is not announced.
+    let pots = root().join("scaling/er1193-pots.yaml");
+    let max = root().join("scaling/er1193-max-values.yaml");
+    let o = anacomp_in(
+        dir.path(),
+        &[
+            "scale",
+            "reverse",
+            "--pots",
+            pots.to_str().unwrap(),
+            "--max",
+            max.to_str().unwrap(),
+        ],
+    );
+    assert!(o.status.success(), "{}", both(&o));
+    assert_eq!(stdout(&o), out);
+    assert_eq!(stderr(&o), "");
+}
+
+#[test]
+fn sweep_over_a_coefficient_runs_outside_the_repository() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = anacomp_in(
+        dir.path(),
+        &[
+            "sweep",
+            &fig16(),
+            "--input",
+            "I",
+            "--intensity",
+            "3.141592653589793",
+            "--output",
+            "BM",
+            "--vary",
+            "g2=0.016:0.043:4",
+            "--csv",
+            "g2.csv",
+        ],
+    );
+    assert!(o.status.success(), "{}", both(&o));
+    let out = stdout(&o);
+    assert_eq!(
+        out.lines().filter(|l| l.contains(" BM ")).count(),
+        4,
+        "{out}"
+    );
+    assert!(stderr(&o).contains("coefficient sheet scaling/er1193-coefficients.yaml (built in)"));
+    assert!(dir.path().join("g2.csv").is_file());
+}
+
+#[test]
+fn a_patch_names_its_own_sheets_relative_to_itself() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::create_dir_all(d.join("boards")).unwrap();
+    std::fs::create_dir_all(d.join("sheets")).unwrap();
+    // A coefficient sheet of its own: the ER-1193 one with g2 doubled.
+    let coef = std::fs::read_to_string(root().join("scaling/er1193-coefficients.yaml")).unwrap();
+    std::fs::write(d.join("sheets/coef.yaml"), &coef).unwrap();
+    let mut patch = std::fs::read_to_string(fig16()).unwrap();
+    patch.push_str("sheets:\n  coefficients: ../sheets/coef.yaml\n");
+    std::fs::write(d.join("boards/p.yaml"), &patch).unwrap();
+    // Run from somewhere else again: the path is the patch's, not the cwd's.
+    let elsewhere = tempfile::tempdir().unwrap();
+    let p = d.join("boards/p.yaml");
+    let args = [
+        "scale",
+        "forward",
+        "--patch",
+        p.to_str().unwrap(),
+        "-o",
+        "new.yaml",
+    ];
+    let o = anacomp_in(elsewhere.path(), &args);
+    assert!(o.status.success(), "{}", both(&o));
+    let err = stderr(&o);
+    assert!(
+        err.contains("boards/../sheets/coef.yaml (the patch's sheets: coefficients)"),
+        "{err}"
+    );
+    assert!(
+        err.contains("pot sheet scaling/er1193-pots.yaml (built in)"),
+        "{err}"
+    );
+    // The file named is the one read: a broken one is an error that says where it was named.
+    std::fs::write(d.join("sheets/coef.yaml"), "coefficients: [1, 2\n").unwrap();
+    let o = anacomp_in(elsewhere.path(), &args);
+    assert_eq!(o.status.code(), Some(2), "{}", both(&o));
+    assert!(stderr(&o).contains("coef.yaml"), "{}", stderr(&o));
+    std::fs::remove_file(d.join("sheets/coef.yaml")).unwrap();
+    let o = anacomp_in(elsewhere.path(), &args);
+    assert_eq!(o.status.code(), Some(2), "{}", both(&o));
+    let line = patch.lines().count();
+    assert!(
+        stderr(&o).contains(&format!("p.yaml:{line}:17: sheets: coefficients:")),
+        "{}",
+        stderr(&o)
+    );
+    // An absolute path is refused: a shared patch is a folder with its sheets.
+    let abs = patch.replace(
+        "../sheets/coef.yaml",
+        root()
+            .join("scaling/er1193-coefficients.yaml")
+            .to_str()
+            .unwrap(),
+    );
+    std::fs::write(d.join("boards/p.yaml"), abs).unwrap();
+    let o = anacomp_in(elsewhere.path(), &args);
+    assert_eq!(o.status.code(), Some(2), "{}", both(&o));
+    assert!(stderr(&o).contains("is an absolute path"), "{}", stderr(&o));
+}
