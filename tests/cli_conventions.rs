@@ -99,7 +99,7 @@ fn sweep_over_a_coefficient_runs_outside_the_repository() {
             "I",
             "--intensity",
             "3.141592653589793",
-            "--output",
+            "--observe",
             "BM",
             "--vary",
             "g2=0.016:0.043:4",
@@ -178,4 +178,100 @@ fn a_patch_names_its_own_sheets_relative_to_itself() {
     let o = anacomp_in(elsewhere.path(), &args);
     assert_eq!(o.status.code(), Some(2), "{}", both(&o));
     assert!(stderr(&o).contains("is an absolute path"), "{}", stderr(&o));
+}
+
+#[test]
+fn old_flag_spellings_still_work_and_warn() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // --output for the observed amplifier: the same result as --observe, and a warning.
+    let q = |flag: &str| {
+        anacomp_in(
+            d,
+            &[
+                "stats",
+                &fig16(),
+                "--input",
+                "I",
+                flag,
+                "BM",
+                "--intensity",
+                "3.141592653589793",
+                "--json",
+            ],
+        )
+    };
+    let new = q("--observe");
+    let old = q("--output");
+    assert!(
+        new.status.success() && old.status.success(),
+        "{}{}",
+        both(&new),
+        both(&old)
+    );
+    assert_eq!(stdout(&new), stdout(&old));
+    assert!(!stderr(&new).contains("deprecated"), "{}", stderr(&new));
+    assert!(
+        stderr(&old).contains(
+            "warning: `--output` is deprecated here; use `--observe AMPLIFIER` for the observed amplifier"
+        ),
+        "{}",
+        stderr(&old)
+    );
+    // adjoint: `--output` is the amplifier's old name, `-o` the file.
+    let o = anacomp_in(
+        d,
+        &[
+            "adjoint",
+            &fig16(),
+            "--input",
+            "I",
+            "--output",
+            "BM",
+            "-o",
+            "bm.yaml",
+        ],
+    );
+    assert!(o.status.success(), "{}", both(&o));
+    assert!(d.join("bm.yaml").is_file());
+    assert!(
+        stderr(&o).contains("`--observe AMPLIFIER`"),
+        "{}",
+        stderr(&o)
+    );
+    // draw: `--output FILE` is now -o/--output-file.
+    let o = anacomp_in(d, &["draw", &fig16(), "--output", "f.dot"]);
+    assert!(o.status.success(), "{}", both(&o));
+    assert!(d.join("f.dot").is_file());
+    assert!(
+        stderr(&o).contains("use `-o`/`--output-file FILE`"),
+        "{}",
+        stderr(&o)
+    );
+    // run: `-o DIR` is now --out DIR.
+    let damped = root().join("patchboards/damped-oscillator.yaml");
+    let o = anacomp_in(
+        d,
+        &["run", damped.to_str().unwrap(), "-o", "o1", "--no-png"],
+    );
+    assert!(o.status.success(), "{}", both(&o));
+    assert!(d.join("o1").is_dir());
+    assert!(stderr(&o).contains("use `--out DIR`"), "{}", stderr(&o));
+    // --help shows only the new names.
+    for cmd in ["stats", "sweep", "adjoint", "console"] {
+        let h = stdout(&anacomp_in(d, &[cmd, "--help"]));
+        assert!(h.contains("--observe <AMPLIFIER>"), "{cmd}: {h}");
+        assert!(
+            !h.contains("--output <") && !h.contains("--output B"),
+            "{cmd}: {h}"
+        );
+    }
+    for cmd in [&["draw"][..], &["scale", "time"], &["merge"], &["stats"]] {
+        let mut args = cmd.to_vec();
+        args.push("--help");
+        let h = stdout(&anacomp_in(d, &args));
+        assert!(h.contains("-o, --output-file <"), "{cmd:?}: {h}");
+    }
+    let h = stdout(&anacomp_in(d, &["run", "--help"]));
+    assert!(h.contains("--out <DIR>") && !h.contains("-o, "), "{h}");
 }

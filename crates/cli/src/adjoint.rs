@@ -12,7 +12,7 @@ use crate::scale::write_patch;
 /// Build the modified adjoint patch by the report's six reversal rules.
 #[derive(Args)]
 #[command(
-    after_help = "Examples:\n  anacomp adjoint patchboards/er1193-fig1.yaml --input Vw_n --output BM --t2 10 -o fig2.yaml\n  anacomp adjoint patchboards/er1193-fig16.yaml --input I --output BM --mean-square -o fig16-bm.yaml\n  anacomp run fig2.yaml                  # its W channel is W(t2, t2 − t̄) against t̄\n\nThe generated patch is an ordinary patch: it loads, runs, prints its pots and can be fed to\nevery command. Every element records the original element and the rule that produced it."
+    after_help = "Examples:\n  anacomp adjoint patchboards/er1193-fig1.yaml --input Vw_n --observe BM --t2 10 -o fig2.yaml\n  anacomp adjoint patchboards/er1193-fig16.yaml --input I --observe BM --mean-square -o fig16-bm.yaml\n  anacomp run fig2.yaml                  # its W channel is W(t2, t2 − t̄) against t̄\n\nThe generated patch is an ordinary patch: it loads, runs, prints its pots and can be fed to\nevery command. Every element records the original element and the rule that produced it."
 )]
 pub struct AdjointArgs {
     /// The patch file (YAML).
@@ -22,8 +22,8 @@ pub struct AdjointArgs {
     /// The element where the input enters (a noise generator or reference).
     #[arg(long)]
     pub input: String,
-    /// The amplifier whose output is of interest.
-    #[arg(long)]
+    /// The observed amplifier: the one whose output is of interest.
+    #[arg(long = "observe", alias = "output", value_name = "AMPLIFIER")]
     pub output: String,
     /// Observation time t2, problem seconds (default: the patch's run length).
     #[arg(long)]

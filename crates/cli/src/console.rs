@@ -11,7 +11,7 @@ use crate::common::InputError;
 /// Operate the machine from a web page: pots, IC/OP/HOLD, overload lamps, rep-op traces, live 3σ.
 #[derive(Args)]
 #[command(
-    after_help = "Examples:\n  anacomp console patchboards/er1193-fig16.yaml\n  anacomp console patchboards/damped-oscillator.yaml --port 0\n  anacomp console patchboards/er1193-fig16.yaml --output BM --output Yd --intensity 3.141592653589793\n\nPrints a URL with a random token (http://127.0.0.1:PORT/?token=…); open it in a browser on\nthis machine. The server listens on 127.0.0.1 only and reads only the patch; \"Save settings\"\nwrites a new patch file beside it (or, after a confirmation, into it). Ctrl-C stops it.\nThe page and its protocol: docs/console.md."
+    after_help = "Examples:\n  anacomp console patchboards/er1193-fig16.yaml\n  anacomp console patchboards/damped-oscillator.yaml --port 0\n  anacomp console patchboards/er1193-fig16.yaml --observe BM --observe Yd --intensity 3.141592653589793\n\nPrints a URL with a random token (http://127.0.0.1:PORT/?token=…); open it in a browser on\nthis machine. The server listens on 127.0.0.1 only and reads only the patch; \"Save settings\"\nwrites a new patch file beside it (or, after a confirmation, into it). Ctrl-C stops it.\nThe page and its protocol: docs/console.md."
 )]
 pub struct ConsoleArgs {
     /// The patch file (YAML).
@@ -28,7 +28,7 @@ pub struct ConsoleArgs {
     #[arg(long)]
     pub input: Option<String>,
     /// Live statistics: an output (repeatable, at most 4; default: those the patch squares).
-    #[arg(long = "output")]
+    #[arg(long = "observe", alias = "output", value_name = "AMPLIFIER")]
     pub outputs: Vec<String>,
     /// Live statistics: the input's two-sided intensity q (default: the patch's, or π where it is 0).
     #[arg(long)]

@@ -24,7 +24,12 @@ pub struct DrawArgs {
     #[command(flatten)]
     pub variant: common::VariantArg,
     /// Output: .svg, .png or .dot.
-    #[arg(short = 'o', long = "output")]
+    #[arg(
+        short = 'o',
+        long = "output-file",
+        alias = "output",
+        value_name = "FILE"
+    )]
     pub out: PathBuf,
 }
 

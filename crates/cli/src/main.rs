@@ -81,6 +81,10 @@ fn main() -> ExitCode {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
     let cli = Cli::parse();
+    let argv: Vec<String> = std::env::args().skip(1).collect();
+    for w in deprecations(&cli.command, &argv) {
+        eprintln!("{w}");
+    }
     let d = anacomp_guard::Budget::DEFAULT;
     anacomp_guard::Budget {
         max_steps: cli.max_steps.unwrap_or(d.max_steps),
@@ -117,5 +121,100 @@ fn main() -> ExitCode {
             eprintln!("{}", common::render_error(&e));
             ExitCode::from(common::exit_code(&e))
         }
+    }
+}
+
+/// The old spellings a command line used, each with its warning: `--output`
+/// for the observed amplifier (now `--observe`) or for one file (now
+/// `-o`/`--output-file`), `--out` for one file (a folder's flag), and `-o`
+/// for `run`'s and `spice`'s folder (now `--out`). They still work
+/// (docs/cli.md). Arguments after `--` belong to another command line.
+fn deprecations(cmd: &Command, argv: &[String]) -> Vec<String> {
+    let used = |flag: &str| {
+        argv.iter()
+            .take_while(|a| a.as_str() != "--")
+            .any(|a| a == flag || a.starts_with(&format!("{flag}=")))
+    };
+    let short_o = argv
+        .iter()
+        .take_while(|a| a.as_str() != "--")
+        .any(|a| a.starts_with("-o"));
+    let warn = |old: &str, new: &str| {
+        format!(
+            "warning: `{old}` is deprecated here; use {new} (docs/cli.md: one name, one meaning)"
+        )
+    };
+    let mut w = Vec::new();
+    match cmd {
+        Command::Adjoint(_) | Command::Stats(_) | Command::Sweep(_) | Command::Console(_) => {
+            if used("--output") {
+                w.push(warn(
+                    "--output",
+                    "`--observe AMPLIFIER` for the observed amplifier",
+                ));
+            }
+        }
+        Command::Draw(_) | Command::Scale(_) => {
+            if used("--output") {
+                w.push(warn("--output", "`-o`/`--output-file FILE`"));
+            }
+        }
+        Command::Run(_) | Command::Spice(_) => {
+            if short_o {
+                w.push(warn("-o", "`--out DIR` for the folder of results"));
+            }
+        }
+        Command::Check(_)
+        | Command::Claims(_)
+        | Command::Pots(_)
+        | Command::Optimize(_)
+        | Command::Merge(_)
+        | Command::Slurm(_)
+        | Command::Variants(_) => {}
+    }
+    if matches!(
+        cmd,
+        Command::Stats(_) | Command::Sweep(_) | Command::Merge(_)
+    ) && used("--out")
+    {
+        w.push(warn(
+            "--out",
+            "`-o`/`--output-file FILE` (`--out` names a folder)",
+        ));
+    }
+    w
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn warnings(line: &str) -> Vec<String> {
+        let argv: Vec<String> = line.split_whitespace().map(String::from).collect();
+        let cli = Cli::try_parse_from(std::iter::once("anacomp".to_string()).chain(argv.clone()))
+            .unwrap();
+        deprecations(&cli.command, &argv)
+    }
+
+    #[test]
+    fn old_spellings_warn_and_new_ones_do_not() {
+        assert!(warnings("stats p.yaml --input I --observe BM").is_empty());
+        assert_eq!(warnings("stats p.yaml --input I --output BM").len(), 1);
+        assert_eq!(
+            warnings("adjoint p.yaml --input I --output=BM -o a.yaml").len(),
+            1
+        );
+        assert!(warnings("adjoint p.yaml --input I --observe BM --output-file a.yaml").is_empty());
+        assert_eq!(warnings("draw p.yaml --output d.svg").len(), 1);
+        assert!(warnings("draw p.yaml -o d.svg").is_empty());
+        assert_eq!(warnings("run p.yaml -o out").len(), 1);
+        assert!(warnings("run p.yaml --out out").is_empty());
+        assert_eq!(warnings("merge a.json --out r.json").len(), 1);
+        assert!(warnings("merge a.json -o r.json").is_empty());
+        // The run after `--` warns itself when it runs.
+        assert!(warnings(
+            "slurm --shards 2 -- stats p.yaml --input I --output BM --method monte-carlo"
+        )
+        .is_empty());
     }
 }

@@ -26,7 +26,12 @@ pub struct MergeArgs {
     #[arg(required = true, value_name = "PARTIAL")]
     pub partials: Vec<PathBuf>,
     /// Write the merged result here (JSON, as the unsharded run's -o).
-    #[arg(short = 'o', long = "out", value_name = "RESULT")]
+    #[arg(
+        short = 'o',
+        long = "output-file",
+        alias = "out",
+        value_name = "RESULT"
+    )]
     pub out: PathBuf,
     /// Print the summary as JSON, as the command's --json does.
     #[arg(long)]

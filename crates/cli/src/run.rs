@@ -45,7 +45,7 @@ pub struct RunArgs {
     #[arg(long)]
     pub sample: Option<f64>,
     /// Output directory.
-    #[arg(long, short, default_value = "out")]
+    #[arg(long, short_alias = 'o', value_name = "DIR", default_value = "out")]
     pub out: PathBuf,
     /// Print the summary as JSON.
     #[arg(long)]

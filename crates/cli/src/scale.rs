@@ -45,7 +45,12 @@ pub enum ScaleCommand {
         #[command(flatten)]
         variant: common::VariantArg,
         /// ...and save the result here.
-        #[arg(short = 'o', long = "output")]
+        #[arg(
+            short = 'o',
+            long = "output-file",
+            alias = "output",
+            value_name = "FILE"
+        )]
         output: Option<PathBuf>,
         #[arg(long)]
         json: bool,
@@ -66,7 +71,12 @@ pub enum ScaleCommand {
         /// β: machine seconds per problem second (10 runs ten times slower).
         #[arg(long)]
         factor: f64,
-        #[arg(short = 'o', long = "output")]
+        #[arg(
+            short = 'o',
+            long = "output-file",
+            alias = "output",
+            value_name = "FILE"
+        )]
         output: PathBuf,
     },
     /// Run a patch and propose max values so every amplifier peaks near 80 % of reference.
@@ -88,7 +98,12 @@ pub enum ScaleCommand {
         /// With --apply, rescale only the amplifiers that overload.
         #[arg(long, requires = "apply")]
         only_overloads: bool,
-        #[arg(short = 'o', long = "output")]
+        #[arg(
+            short = 'o',
+            long = "output-file",
+            alias = "output",
+            value_name = "FILE"
+        )]
         output: Option<PathBuf>,
         #[arg(long)]
         json: bool,

@@ -19,7 +19,7 @@ pub struct ShardArgs {
     #[arg(long, value_name = "K/N", value_parser = parse_shard)]
     pub shard: Option<Shard>,
     /// Write the result as JSON to FILE (with --shard: the partial result).
-    #[arg(short = 'o', long = "out", value_name = "FILE")]
+    #[arg(short = 'o', long = "output-file", alias = "out", value_name = "FILE")]
     pub out: Option<PathBuf>,
 }
 

@@ -26,7 +26,7 @@ pub struct SpiceArgs {
     #[command(flatten)]
     pub variant: common::VariantArg,
     /// Output directory.
-    #[arg(long, short, default_value = "out")]
+    #[arg(long, short_alias = 'o', value_name = "DIR", default_value = "out")]
     pub out: PathBuf,
     /// Stop at this problem time, cutting or extending the modes as `anacomp run --until` does.
     #[arg(long)]

@@ -42,7 +42,7 @@ impl From<EstimatorArg> for Estimator {
 /// Mean square, σ and 3σ of outputs for white noise at an input.
 #[derive(Args)]
 #[command(
-    after_help = "Examples:\n  anacomp stats patchboards/er1193-fig16.yaml --input I --output BM --output Yd --t2 10 --intensity 3.141592653589793\n  anacomp stats patchboards/er1193-fig16.yaml --input I --output BM --intensity 3.141592653589793 --method lyapunov\n  anacomp stats patchboards/er1193-fig16.yaml --input I --output BM --intensity 3.141592653589793 --method exact\n  anacomp stats patchboards/er1193-fig16.yaml --input I --output BM --intensity 3.141592653589793 --method monte-carlo --runs 2000\n  anacomp stats patchboards/er1193-fig16.yaml --input I --output BM --intensity 3.141592653589793 --method monte-carlo --runs 4000 --shard 1/4 -o part-1.json\n\nThe input is a noise generator; its intensity q (two-sided, MU²·s) is the patch's unless\n--intensity is given (Figure 16's is 0: its recorded runs use the impulse; the report's\nconvention, one-sided unit density, is q = π — docs/spectra.md). Results are in the outputs' physical units (their `max:`).\n\nMonte Carlo path k has seed SEED + k. With --shard K/N only shard K's slice of the paths is run and its\npartial result written to -o; `anacomp merge` adds the N partials up exactly, to the same bytes as the\nunsharded run (docs/cluster.md).\n\n--method exact is the matrix exponential (Van Loan): no step error, milliseconds, for patches whose\noutputs no time base feeds (docs/performance.md#exact-statistics)."
+    after_help = "Examples:\n  anacomp stats patchboards/er1193-fig16.yaml --input I --observe BM --observe Yd --t2 10 --intensity 3.141592653589793\n  anacomp stats patchboards/er1193-fig16.yaml --input I --observe BM --intensity 3.141592653589793 --method lyapunov\n  anacomp stats patchboards/er1193-fig16.yaml --input I --observe BM --intensity 3.141592653589793 --method exact\n  anacomp stats patchboards/er1193-fig16.yaml --input I --observe BM --intensity 3.141592653589793 --method monte-carlo --runs 2000\n  anacomp stats patchboards/er1193-fig16.yaml --input I --observe BM --intensity 3.141592653589793 --method monte-carlo --runs 4000 --shard 1/4 -o part-1.json\n\nThe input is a noise generator; its intensity q (two-sided, MU²·s) is the patch's unless\n--intensity is given (Figure 16's is 0: its recorded runs use the impulse; the report's\nconvention, one-sided unit density, is q = π — docs/spectra.md). Results are in the outputs' physical units (their `max:`).\n\nMonte Carlo path k has seed SEED + k. With --shard K/N only shard K's slice of the paths is run and its\npartial result written to -o; `anacomp merge` adds the N partials up exactly, to the same bytes as the\nunsharded run (docs/cluster.md).\n\n--method exact is the matrix exponential (Van Loan): no step error, milliseconds, for patches whose\noutputs no time base feeds (docs/performance.md#exact-statistics)."
 )]
 pub struct StatsArgs {
     /// The patch file (YAML).
@@ -131,8 +131,13 @@ pub struct NoiseQuery {
     /// The noise generator where the white noise enters.
     #[arg(long)]
     pub input: String,
-    /// An output amplifier (repeatable).
-    #[arg(long = "output", required = true)]
+    /// An observed amplifier (repeatable).
+    #[arg(
+        long = "observe",
+        alias = "output",
+        value_name = "AMPLIFIER",
+        required = true
+    )]
     pub outputs: Vec<String>,
     /// Observation time, problem seconds (default: the patch's run length).
     #[arg(long)]

@@ -512,7 +512,7 @@ pub fn merge<P: Payload>(parts: Vec<(PathBuf, Partial<P>)>) -> Result<Merged<P>,
 }
 
 /// `command_line` (which wrote shard `own`) with its `--shard` set to
-/// `missing` and its `-o`/`--out` file renamed to match.
+/// `missing` and its `-o`/`--output-file` (or older `--out`) file renamed to match.
 pub fn rerun_command(command_line: &[String], own: Shard, missing: Shard) -> Vec<String> {
     let mut out = Vec::with_capacity(command_line.len());
     let mut args = command_line.iter();
@@ -523,7 +523,7 @@ pub fn rerun_command(command_line: &[String], own: Shard, missing: Shard) -> Vec
                 args.next();
                 out.push(missing.to_string());
             }
-            "-o" | "--out" => {
+            "-o" | "--output-file" | "--out" => {
                 out.push(a.clone());
                 if let Some(p) = args.next() {
                     out.push(renamed(p, own.index, missing.index));
@@ -533,6 +533,10 @@ pub fn rerun_command(command_line: &[String], own: Shard, missing: Shard) -> Vec
             _ if a.starts_with("--out=") => out.push(format!(
                 "--out={}",
                 renamed(&a[6..], own.index, missing.index)
+            )),
+            _ if a.starts_with("--output-file=") => out.push(format!(
+                "--output-file={}",
+                renamed(&a[14..], own.index, missing.index)
             )),
             _ => out.push(a.clone()),
         }
