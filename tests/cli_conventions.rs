@@ -275,3 +275,98 @@ fn old_flag_spellings_still_work_and_warn() {
     let h = stdout(&anacomp_in(d, &["run", "--help"]));
     assert!(h.contains("--out <DIR>") && !h.contains("-o, "), "{h}");
 }
+
+#[test]
+fn completions_for_three_shells_name_every_command() {
+    let dir = tempfile::tempdir().unwrap();
+    let commands = [
+        "run",
+        "check",
+        "claims",
+        "pots",
+        "scale",
+        "adjoint",
+        "draw",
+        "stats",
+        "sweep",
+        "optimize",
+        "merge",
+        "slurm",
+        "spice",
+        "variants",
+        "console",
+        "completions",
+        "man",
+    ];
+    for shell in ["bash", "zsh", "fish"] {
+        let o = anacomp_in(dir.path(), &["completions", shell]);
+        assert!(o.status.success(), "{shell}: {}", both(&o));
+        let s = stdout(&o);
+        for c in commands {
+            assert!(s.contains(c), "{shell} completions lack `{c}`");
+        }
+        // The new flag names are completed; the hidden old ones are not.
+        assert!(
+            s.contains("observe") && s.contains("output-file"),
+            "{shell}"
+        );
+    }
+    let bash = stdout(&anacomp_in(dir.path(), &["completions", "bash"]));
+    assert!(bash.contains("complete -F _anacomp"), "{bash}");
+    let o = anacomp_in(dir.path(), &["completions", "tcsh"]);
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn man_page_on_stdout_and_one_page_per_command() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = anacomp_in(dir.path(), &["man"]);
+    assert!(o.status.success(), "{}", both(&o));
+    let page = stdout(&o);
+    assert!(page.contains(".TH anacomp 1"), "{page}");
+    assert!(
+        page.contains(".SH SUBCOMMANDS") && page.contains("anacomp\\-sweep"),
+        "{page}"
+    );
+    let o = anacomp_in(dir.path(), &["man", "--out", "man1"]);
+    assert!(o.status.success(), "{}", both(&o));
+    let run = std::fs::read_to_string(dir.path().join("man1/anacomp-run.1")).unwrap();
+    assert!(run.contains(".TH anacomp-run 1"), "{run}");
+    assert!(
+        run.contains("Examples"),
+        "the help's examples are in the page: {run}"
+    );
+    let n = std::fs::read_dir(dir.path().join("man1")).unwrap().count();
+    assert_eq!(n, 18, "anacomp.1 and one page per command");
+}
+
+#[test]
+fn colour_only_when_asked_for_by_the_terminal_and_never_with_no_color() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |env: &[(&str, &str)], args: &[&str]| {
+        let mut c = Command::new(env!("CARGO_BIN_EXE_anacomp"));
+        c.args(args)
+            .current_dir(dir.path())
+            .env_remove("NO_COLOR")
+            .env_remove("CLICOLOR_FORCE");
+        for (k, v) in env {
+            c.env(k, v);
+        }
+        let o = c.output().unwrap();
+        both(&o).contains('\u{1b}')
+    };
+    // Piped (as here): plain text, for help and for errors.
+    assert!(!run(&[], &["run", "--help"]));
+    assert!(!run(&[], &["run"]));
+    // Colour exists (clap's help and errors, as on a terminal) ...
+    assert!(run(&[("CLICOLOR_FORCE", "1")], &["run", "--help"]));
+    // ... and NO_COLOR wins over everything.
+    assert!(!run(
+        &[("CLICOLOR_FORCE", "1"), ("NO_COLOR", "1")],
+        &["run", "--help"]
+    ));
+    assert!(!run(
+        &[("CLICOLOR_FORCE", "1"), ("NO_COLOR", "1")],
+        &["run"]
+    ));
+}

@@ -28,7 +28,7 @@ mod variants;
 
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, Parser, Subcommand};
 
 #[derive(Parser)]
 #[command(
@@ -70,6 +70,24 @@ enum Command {
     Spice(spice::SpiceArgs),
     Variants(variants::VariantsArgs),
     Console(console::ConsoleArgs),
+    /// Print a shell completion script: `anacomp completions bash > ~/.local/share/bash-completion/completions/anacomp`.
+    #[command(
+        after_help = "Examples:\n  anacomp completions bash > anacomp.bash   # then: source anacomp.bash\n  anacomp completions zsh > _anacomp        # put it on $fpath\n  anacomp completions fish > anacomp.fish   # ~/.config/fish/completions/"
+    )]
+    Completions {
+        /// The shell.
+        #[arg(value_enum)]
+        shell: clap_complete::Shell,
+    },
+    /// Print the manual page (roff), or write one page per command into a folder.
+    #[command(
+        after_help = "Examples:\n  anacomp man > anacomp.1           # then: man ./anacomp.1\n  anacomp man --out man1            # man1/anacomp.1, man1/anacomp-run.1, …"
+    )]
+    Man {
+        /// Write anacomp.1 and anacomp-COMMAND.1 for every command here (created).
+        #[arg(long, value_name = "DIR")]
+        out: Option<std::path::PathBuf>,
+    },
 }
 
 fn main() -> ExitCode {
@@ -114,6 +132,16 @@ fn main() -> ExitCode {
         Command::Spice(a) => spice::main(a),
         Command::Variants(a) => variants::main(a),
         Command::Console(a) => console::main(a),
+        Command::Completions { shell } => {
+            clap_complete::generate(
+                shell,
+                &mut Cli::command(),
+                "anacomp",
+                &mut std::io::stdout(),
+            );
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Man { out } => man(out.as_deref()),
     };
     match result {
         Ok(code) => code,
@@ -122,6 +150,39 @@ fn main() -> ExitCode {
             ExitCode::from(common::exit_code(&e))
         }
     }
+}
+
+/// `anacomp man`: the top page on stdout, or with `--out DIR` the top page
+/// and one page per command (its options and examples) as files.
+fn man(out: Option<&std::path::Path>) -> anyhow::Result<ExitCode> {
+    use std::io::Write;
+    let cmd = Cli::command();
+    let page = |c: clap::Command| -> anyhow::Result<Vec<u8>> {
+        let mut v = Vec::new();
+        clap_mangen::Man::new(c).render(&mut v)?;
+        Ok(v)
+    };
+    let Some(dir) = out else {
+        std::io::stdout().write_all(&page(cmd)?)?;
+        return Ok(ExitCode::SUCCESS);
+    };
+    anacomp_guard::check_output(dir).map_err(|e| common::InputError(format!("error: {e}")))?;
+    std::fs::create_dir_all(dir)?;
+    let mut written = vec![dir.join("anacomp.1")];
+    anacomp_recorder::write_atomic(&written[0], &page(cmd.clone())?)?;
+    for sub in cmd.get_subcommands() {
+        let name = format!("anacomp-{}", sub.get_name());
+        let p = dir.join(format!("{name}.1"));
+        let sub = sub
+            .clone()
+            .bin_name(format!("anacomp {}", sub.get_name()))
+            .version(env!("CARGO_PKG_VERSION"))
+            .display_name(name);
+        anacomp_recorder::write_atomic(&p, &page(sub)?)?;
+        written.push(p);
+    }
+    eprintln!("wrote {} pages in {}", written.len(), dir.display());
+    Ok(ExitCode::SUCCESS)
 }
 
 /// The old spellings a command line used, each with its warning: `--output`
@@ -170,7 +231,9 @@ fn deprecations(cmd: &Command, argv: &[String]) -> Vec<String> {
         | Command::Optimize(_)
         | Command::Merge(_)
         | Command::Slurm(_)
-        | Command::Variants(_) => {}
+        | Command::Variants(_)
+        | Command::Completions { .. }
+        | Command::Man { .. } => {}
     }
     if matches!(
         cmd,
