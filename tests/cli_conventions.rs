@@ -370,3 +370,208 @@ fn colour_only_when_asked_for_by_the_terminal_and_never_with_no_color() {
         &["run"]
     ));
 }
+
+/// The commands of `anacomp --help`, and `scale`'s own.
+fn command_paths() -> Vec<Vec<String>> {
+    let top = stdout(&anacomp_in(&root(), &["--help"]));
+    let names = |help: &str| -> Vec<String> {
+        help.lines()
+            .skip_while(|l| !l.starts_with("Commands:"))
+            .skip(1)
+            .take_while(|l| l.starts_with("  "))
+            .filter_map(|l| l.split_whitespace().next().map(String::from))
+            .filter(|n| n != "help")
+            .collect()
+    };
+    let mut paths = vec![vec![]];
+    for n in names(&top) {
+        let sub = stdout(&anacomp_in(&root(), &[&n, "--help"]));
+        for s in names(&sub) {
+            paths.push(vec![n.clone(), s]);
+        }
+        paths.push(vec![n]);
+    }
+    paths
+}
+
+/// The examples of one help text: the lines under `Examples:` up to the first
+/// blank line; a line indented two spaces starts a command, a deeper one
+/// continues it (after a `\`).
+fn examples(help: &str) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    for l in help
+        .lines()
+        .skip_while(|l| l.trim() != "Examples:")
+        .skip(1)
+        .take_while(|l| !l.trim().is_empty())
+    {
+        if l.starts_with("   ") {
+            let last = out.last_mut().expect("a continuation line after a command");
+            last.push('\n');
+            last.push_str(l);
+        } else {
+            out.push(l.trim().to_string());
+        }
+    }
+    out
+}
+
+/// The exit status an example's comment promises (`exits 3`), else 0.
+fn expected_exit(example: &str) -> i32 {
+    example
+        .split_once(" exits ")
+        .and_then(|(_, r)| r.split(|c: char| !c.is_ascii_digit()).next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or(0)
+}
+
+/// A folder as the repository's root looks to an example: a copy of the
+/// shipped patches, and nothing else.
+fn scratch_root() -> tempfile::TempDir {
+    let d = tempfile::tempdir().unwrap();
+    std::fs::create_dir(d.path().join("patchboards")).unwrap();
+    for e in std::fs::read_dir(root().join("patchboards")).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_file() {
+            std::fs::copy(
+                &p,
+                d.path().join("patchboards").join(p.file_name().unwrap()),
+            )
+            .unwrap();
+        }
+    }
+    d
+}
+
+fn shell(dir: &Path, line: &str) -> Command {
+    let bin = Path::new(env!("CARGO_BIN_EXE_anacomp")).parent().unwrap();
+    let path = format!(
+        "{}:{}",
+        bin.display(),
+        std::env::var("PATH").unwrap_or_default()
+    );
+    let mut c = Command::new("sh");
+    c.arg("-c")
+        .arg(line)
+        .current_dir(dir)
+        .env("PATH", path)
+        .env_remove("NO_COLOR");
+    c
+}
+
+/// A console example: it must start and print its URL; then it is stopped.
+fn run_console(dir: &Path, example: &str) {
+    use std::io::BufRead;
+    let mut child = shell(dir, &format!("exec {example}"))
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let out = child.stdout.take().unwrap();
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        for l in std::io::BufReader::new(out).lines().map_while(Result::ok) {
+            let _ = tx.send(l);
+        }
+    });
+    let start = std::time::Instant::now();
+    let mut seen = String::new();
+    let mut ok = false;
+    while start.elapsed() < std::time::Duration::from_secs(30) {
+        match rx.recv_timeout(std::time::Duration::from_millis(200)) {
+            Ok(l) => {
+                seen.push_str(&l);
+                seen.push('\n');
+                if l.contains("http://127.0.0.1:") && l.contains("token=") {
+                    ok = true;
+                    break;
+                }
+            }
+            Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
+                if let Ok(Some(s)) = child.try_wait() {
+                    panic!("`{example}` ended ({s}) before serving:\n{seen}");
+                }
+            }
+            Err(_) => break,
+        }
+    }
+    let _ = child.kill();
+    let _ = child.wait();
+    assert!(ok, "`{example}` printed no URL within 30 s:\n{seen}");
+}
+
+/// One command's examples, run in order in a scratch copy of the repository's root.
+fn run_examples_of(path: &[String]) -> usize {
+    let mut args: Vec<&str> = path.iter().map(String::as_str).collect();
+    args.push("--help");
+    let help = stdout(&anacomp_in(&root(), &args));
+    let exs = examples(&help);
+    let dir = scratch_root();
+    for ex in &exs {
+        assert!(
+            ex.starts_with("anacomp ") || ex.starts_with("for "),
+            "{path:?}: an example that is not a command: {ex}"
+        );
+        let command = ex.split_once(" # ").map_or(ex.as_str(), |c| c.0);
+        assert!(
+            !command.contains("PATCH") && !command.contains('…') && !command.contains("patch.yaml"),
+            "{path:?}: a placeholder in `{ex}`"
+        );
+        if ex.starts_with("anacomp console ") {
+            run_console(dir.path(), ex);
+            println!("ok (served, then stopped): {ex}");
+            continue;
+        }
+        if ex.contains("--run") && ex.starts_with("anacomp spice") {
+            let has = Command::new("sh")
+                .args(["-c", "command -v ngspice"])
+                .output()
+                .is_ok_and(|o| o.status.success());
+            if !has {
+                println!("SKIPPED (ngspice is not installed; .ci/run's machine has it): {ex}");
+                continue;
+            }
+        }
+        let o = shell(dir.path(), ex).output().unwrap();
+        let want = expected_exit(ex);
+        assert_eq!(
+            o.status.code(),
+            Some(want),
+            "{path:?}: `{ex}` exited {:?}, the help promises {want}:\n{}",
+            o.status.code(),
+            both(&o)
+        );
+        assert!(
+            !stderr(&o).contains("is deprecated"),
+            "{path:?}: `{ex}` uses an old flag name:\n{}",
+            stderr(&o)
+        );
+        println!("ok (exit {want}): {ex}");
+    }
+    exs.len()
+}
+
+#[test]
+fn every_help_example_runs_as_printed() {
+    let paths = command_paths();
+    assert!(paths.len() >= 20, "{paths:?}");
+    let mut total = 0;
+    let mut without = Vec::new();
+    for p in &paths {
+        let n = run_examples_of(p);
+        if n == 0 {
+            without.push(p.join(" "));
+        }
+        total += n;
+    }
+    println!("{total} examples ran; commands without examples: {without:?}");
+    assert!(total >= 50, "{total}");
+    // Every top-level command shows at least one example (scale's are on `scale --help`).
+    for p in paths.iter().filter(|p| p.len() == 1) {
+        assert!(
+            !without.contains(&p[0]),
+            "`anacomp {} --help` has no example",
+            p[0]
+        );
+    }
+}

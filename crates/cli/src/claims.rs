@@ -18,7 +18,7 @@ use crate::sheets::{self, Kind, PatchSheets, Sheet};
 /// Decide the claims of a claims sheet on a patch, or search the open signs.
 #[derive(Args)]
 #[command(
-    after_help = "Examples:\n  anacomp claims patchboards/er1193-fig16.yaml\n  anacomp claims patchboards/er1193-fig16.yaml --variant appendix-signs\n  anacomp claims patchboards/er1193-fig16.yaml --search --top 10\n\nThe claims are decided on the linear form of the patch (its free response to the\n10 × impulse, the covariance of its noise response and its closed-loop modes); the\nsheet says what each claim measures and why its threshold is what it is."
+    after_help = "Examples:\n  anacomp claims patchboards/er1193-fig16.yaml\n  anacomp claims patchboards/er1193-fig16.yaml --variant appendix-signs\n  anacomp claims patchboards/er1193-fig16.yaml --search --hold \"1+ 14+\" --top 10\n\nThe claims are decided on the linear form of the patch (its free response to the\n10 × impulse, the covariance of its noise response and its closed-loop modes); the\nsheet says what each claim measures and why its threshold is what it is."
 )]
 pub struct ClaimsArgs {
     /// The patch file (YAML).

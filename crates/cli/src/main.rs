@@ -35,7 +35,7 @@ use clap::{CommandFactory, Parser, Subcommand};
     name = "anacomp",
     version,
     about = "A virtual analog computer: load a patchboard, run it, record its traces",
-    after_help = "Examples:\n  anacomp run patchboards/er1193-fig16.yaml --out out\n  anacomp check patchboards/er1193-fig16.yaml\n  anacomp variants patchboards/er1193-fig16.yaml\n  anacomp pots patchboards/er1193-fig16.yaml\n  anacomp scale forward --set g2=0.023\n  anacomp stats PATCH … --method monte-carlo --shard 0/4 -o part-0.json   (then `anacomp merge part-*.json -o result.json`)\n  anacomp console patchboards/er1193-fig16.yaml\n  anacomp slurm --shards 4 -- stats PATCH … --method monte-carlo   (a Slurm job array)\n\nSee `anacomp <command> --help` for each command."
+    after_help = "Examples:\n  anacomp run patchboards/er1193-fig16.yaml --out out\n  anacomp check patchboards/er1193-fig16.yaml\n  anacomp variants patchboards/er1193-fig16.yaml\n  anacomp pots patchboards/er1193-fig16.yaml\n  anacomp scale forward --set g2=0.023\n  anacomp stats patchboards/er1193-fig16.yaml --input I --observe BM --intensity 3.141592653589793 --method monte-carlo --runs 400 --shard 0/4 -o part-0.json\n  anacomp console patchboards/er1193-fig16.yaml\n  anacomp slurm --shards 4 -- stats patchboards/er1193-fig16.yaml --input I --observe BM --intensity 3.141592653589793 --method monte-carlo   # a Slurm job array in slurm/\n\nShards 0/4 … 3/4 of a Monte Carlo are put together with `anacomp merge part-*.json -o result.json`.\nEvery example runs as printed from the repository's root (docs/cli.md).\nSee `anacomp <command> --help` for each command."
 )]
 struct Cli {
     #[command(subcommand)]

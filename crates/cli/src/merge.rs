@@ -19,7 +19,7 @@ use crate::sweep::SweepContext;
 /// Combine the partial results of `--shard K/N` runs into the whole run's result.
 #[derive(Args)]
 #[command(
-    after_help = "Examples:\n  anacomp merge part-0.json part-1.json part-2.json part-3.json -o result.json\n  anacomp merge parts/*.json -o g2-a0.json --csv g2-a0.csv --png g2-a0.png\n\nThe partials may come in any order, but each of the N shards exactly once, all of one run\n(the same command, patch, variant, seed and options). A missing shard is named, with the\ncommand that reruns it alone. The result file, summary, table and plots are the bytes the\nunsharded run writes (docs/cluster.md)."
+    after_help = "Examples:\n  for k in 0 1 2 3; do anacomp stats patchboards/er1193-fig16.yaml --input I --observe BM --intensity 3.141592653589793 --method monte-carlo --runs 400 --shard $k/4 -o part-$k.json; done\n  anacomp merge part-0.json part-1.json part-2.json part-3.json -o result.json\n  for k in 0 1 2; do anacomp sweep patchboards/er1193-fig16.yaml --input I --intensity 3.141592653589793 --observe BM --vary g2=0.016:0.043:6 --vary a0=0.3,0.48,0.7 --shard $k/3 -o sweep-$k.json; done\n  anacomp merge sweep-*.json -o g2-a0.json --csv g2-a0.csv --png g2-a0.png\n\nThe partials may come in any order, but each of the N shards exactly once, all of one run\n(the same command, patch, variant, seed and options). A missing shard is named, with the\ncommand that reruns it alone. The result file, summary, table and plots are the bytes the\nunsharded run writes (docs/cluster.md)."
 )]
 pub struct MergeArgs {
     /// The partial-result files, one per shard.

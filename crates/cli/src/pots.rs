@@ -13,7 +13,7 @@ use crate::common;
 /// Print the pot sheet of a patch.
 #[derive(Args)]
 #[command(
-    after_help = "Example:\n  anacomp pots patchboards/er1193-fig16.yaml\n\nGAIN is the input gain of the amplifier input each pot feeds (several when it feeds several)."
+    after_help = "Examples:\n  anacomp pots patchboards/er1193-fig16.yaml\n  anacomp pots patchboards/er1193-fig16.yaml --variant appendix-signs --json\n\nGAIN is the input gain of the amplifier input each pot feeds (several when it feeds several)."
 )]
 pub struct PotsArgs {
     /// The patch file (YAML).

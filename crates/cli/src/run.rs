@@ -16,7 +16,7 @@ use crate::common::{self, InputError};
 /// Run a patch through its modes and record its traces.
 #[derive(Args)]
 #[command(
-    after_help = "Examples:\n  anacomp run patchboards/er1193-fig16.yaml --out out\n  anacomp run patch.yaml --until 20 --method dopri5 --rtol 1e-9 --json\n  anacomp run patch.yaml --halt-on-overload\n  anacomp run patchboards/er1193-fig1.yaml --xy V,phi\n\nWrites DIR/traces.csv (column t, then one per recorder channel in physical units)\nand DIR/traces.png (the strip chart), and one PNG per X-Y plotter of the patch or of\n--xy X,Y (DIR/xy-N.png). Exit status 3 when halted on an overload."
+    after_help = "Examples:\n  anacomp run patchboards/er1193-fig16.yaml --out out\n  anacomp run patchboards/damped-oscillator.yaml --until 20 --method dopri5 --rtol 1e-9 --json\n  anacomp run patchboards/damped-oscillator.yaml --dt 1.5 --halt-on-overload   # a step too long for rk4: the run grows, halts at the overload, exits 3\n  anacomp run patchboards/er1193-fig1.yaml --xy V,phi\n\nWrites DIR/traces.csv (column t, then one per recorder channel in physical units)\nand DIR/traces.png (the strip chart), and one PNG per X-Y plotter of the patch or of\n--xy X,Y (DIR/xy-N.png). Exit status 3 when halted on an overload."
 )]
 pub struct RunArgs {
     /// The patch file (YAML).

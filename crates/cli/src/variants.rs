@@ -11,7 +11,7 @@ use crate::common::InputError;
 /// List the named variants of a patch.
 #[derive(Args)]
 #[command(
-    after_help = "Example:\n  anacomp variants patchboards/er1193-fig16.yaml\n\nEvery command that takes a patch takes --variant NAME; `anacomp check` checks them all."
+    after_help = "Examples:\n  anacomp variants patchboards/er1193-fig16.yaml\n  anacomp variants patchboards/er1193-fig1.yaml\n\nEvery command that takes a patch takes --variant NAME; `anacomp check` checks them all."
 )]
 pub struct VariantsArgs {
     /// The patch file (YAML).
