@@ -75,8 +75,8 @@ fn run_writes_csv_and_png_and_a_summary() {
         .collect();
     assert_eq!(
         leftovers.len(),
-        3,
-        "only the three outputs, no temporary files: {leftovers:?}"
+        4,
+        "only the three outputs and the manifest, no temporary files: {leftovers:?}"
     );
 }
 

@@ -575,3 +575,135 @@ fn every_help_example_runs_as_printed() {
         );
     }
 }
+
+fn manifest(dir: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("manifest.json")).unwrap()).unwrap()
+}
+
+fn files_of(m: &serde_json::Value) -> Vec<String> {
+    m["files"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f.as_str().unwrap().to_string())
+        .collect()
+}
+
+#[test]
+fn a_results_folder_has_a_manifest_and_a_rerun_removes_only_its_stale_files() {
+    let dir = scratch_root();
+    let d = dir.path();
+    let patch = "patchboards/damped-oscillator.yaml";
+    let o = anacomp_in(d, &["run", patch, "--out", "out", "--xy", "A2,A1"]);
+    assert!(o.status.success(), "{}", both(&o));
+    let m = manifest(&d.join("out"));
+    let files = files_of(&m);
+    assert_eq!(
+        files,
+        ["traces.csv", "traces.png", "phase.png", "xy-2.png"],
+        "{m}"
+    );
+    for f in &files {
+        assert!(d.join("out").join(f).is_file(), "{f}");
+    }
+    assert_eq!(m["anacomp"], env!("CARGO_PKG_VERSION"));
+    assert_eq!(m["patch"], patch);
+    assert_eq!(m["variant"], serde_json::Value::Null);
+    assert_eq!(m["seed"], serde_json::Value::Null);
+    let line: Vec<&str> = m["command_line"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|a| a.as_str().unwrap())
+        .collect();
+    assert_eq!(&line[1..], ["run", patch, "--out", "out", "--xy", "A2,A1"]);
+    // The hash is the patch file's SHA-256, as sha256sum computes it.
+    let sum = Command::new("sha256sum")
+        .arg(patch)
+        .current_dir(d)
+        .output()
+        .unwrap();
+    let sum = stdout(&sum);
+    assert_eq!(
+        m["patch_sha256"].as_str().unwrap(),
+        sum.split_whitespace().next().unwrap()
+    );
+    assert!(
+        stdout(&o).contains("out/manifest.json"),
+        "the summary names it"
+    );
+
+    // A file of the user's in the folder, and one the manifest does not list.
+    std::fs::write(d.join("out/notes.txt"), "mine").unwrap();
+    // The rerun without --xy and without the chart: xy-2.png and the PNGs go, notes.txt stays.
+    let o = anacomp_in(d, &["run", patch, "--out", "out", "--no-png", "--json"]);
+    assert!(o.status.success(), "{}", both(&o));
+    let m2 = manifest(&d.join("out"));
+    assert_eq!(files_of(&m2), ["traces.csv"]);
+    let mut left: Vec<String> = std::fs::read_dir(d.join("out"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    left.sort();
+    assert_eq!(left, ["manifest.json", "notes.txt", "traces.csv"]);
+    assert!(
+        stderr(&o).contains("removed out/xy-2.png"),
+        "{}",
+        stderr(&o)
+    );
+    // --json names the files it wrote, the manifest among them.
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(
+        j["outputs"],
+        serde_json::json!(["out/traces.csv", "out/manifest.json"])
+    );
+
+    // A manifest that names files outside the folder or an input removes none of them.
+    std::fs::write(
+        d.join("out/manifest.json"),
+        r#"{"anacomp":"0","command_line":[],"patch":"","patch_sha256":"","variant":null,"seed":null,
+           "files":["../patchboards/damped-oscillator.yaml","notes.txt","/etc/hostname","p.yaml"]}"#,
+    )
+    .unwrap();
+    std::fs::copy(d.join(patch), d.join("out/p.yaml")).unwrap();
+    let o = anacomp_in(d, &["run", "out/p.yaml", "--out", "out", "--no-png"]);
+    assert!(o.status.success(), "{}", both(&o));
+    assert!(d.join(patch).is_file() && d.join("out/p.yaml").is_file());
+    assert!(
+        !d.join("out/notes.txt").exists(),
+        "a file the manifest listed is removed"
+    );
+}
+
+#[test]
+fn spice_names_its_data_file_and_lists_it_in_the_manifest() {
+    let has = Command::new("sh")
+        .args(["-c", "command -v ngspice"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !has {
+        println!("SKIPPED: ngspice is not installed (.ci/run's machine has it)");
+        return;
+    }
+    let dir = scratch_root();
+    let d = dir.path();
+    let o = anacomp_in(
+        d,
+        &[
+            "spice",
+            "patchboards/er1193-fig1.yaml",
+            "--out",
+            "out",
+            "--run",
+        ],
+    );
+    assert!(o.status.success(), "{}", both(&o));
+    let out = stdout(&o);
+    assert!(out.contains(".data (ngspice's raw output)"), "{out}");
+    let files = files_of(&manifest(&d.join("out")));
+    assert_eq!(files.len(), 4, "{files:?}");
+    assert!(files.iter().any(|f| f.ends_with(".data")), "{files:?}");
+    for f in &files {
+        assert!(d.join("out").join(f).is_file(), "{f}");
+    }
+}

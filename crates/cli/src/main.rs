@@ -13,6 +13,7 @@ mod common;
 mod console;
 mod draw;
 mod knobs;
+mod manifest;
 mod merge;
 mod optimize;
 mod pots;

@@ -143,7 +143,27 @@ pub fn main(a: RunArgs) -> anyhow::Result<ExitCode> {
             sheets: png.map(|_| a.out.as_path()),
         },
     )?;
-    let outputs: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
+    let (manifest, removed) = crate::manifest::write(
+        &a.out,
+        &crate::manifest::Origin {
+            patch: &a.patch,
+            patch_text: &l.file.text,
+            variant: a.variant.name(),
+            seed: None,
+        },
+        &written,
+    )?;
+    for r in &removed {
+        eprintln!(
+            "removed {} (the previous run's, listed in its manifest)",
+            r.display()
+        );
+    }
+    let outputs: Vec<String> = written
+        .iter()
+        .chain([&manifest])
+        .map(|p| p.display().to_string())
+        .collect();
 
     let method = solver.to_string();
     let peaks: Vec<PeakRow> = run

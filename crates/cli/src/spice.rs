@@ -181,12 +181,31 @@ pub fn main(a: SpiceArgs) -> anyhow::Result<ExitCode> {
     let mut summary = Summary {
         deck: cir.display().to_string(),
         simulated: false,
+        data: None,
         traces: None,
         chart: None,
+        manifest: String::new(),
         samples: 0,
         signals: Vec::new(),
     };
-    let done = |s: &Summary| -> anyhow::Result<ExitCode> {
+    let done = |s: &mut Summary, written: &[std::path::PathBuf]| -> anyhow::Result<ExitCode> {
+        let (m, removed) = crate::manifest::write(
+            &a.out,
+            &crate::manifest::Origin {
+                patch: &a.patch,
+                patch_text: &l.file.text,
+                variant: a.variant.name(),
+                seed: None,
+            },
+            written,
+        )?;
+        for r in &removed {
+            eprintln!(
+                "removed {} (the previous run's, listed in its manifest)",
+                r.display()
+            );
+        }
+        s.manifest = m.display().to_string();
         if a.json {
             println!("{}", serde_json::to_string_pretty(s)?);
         }
@@ -196,7 +215,7 @@ pub fn main(a: SpiceArgs) -> anyhow::Result<ExitCode> {
         println!("wrote {}", cir.display());
     }
     if !a.run {
-        return done(&summary);
+        return done(&mut summary, std::slice::from_ref(&cir));
     }
 
     let data_path = a.out.join(&data_file);
@@ -216,7 +235,7 @@ pub fn main(a: SpiceArgs) -> anyhow::Result<ExitCode> {
                 cir.display(),
                 a.out.display()
             );
-            return done(&summary);
+            return done(&mut summary, std::slice::from_ref(&cir));
         }
         Err(e) => return Err(e).context("starting ngspice"),
     };
@@ -285,6 +304,7 @@ pub fn main(a: SpiceArgs) -> anyhow::Result<ExitCode> {
         },
     )?;
     summary.simulated = true;
+    summary.data = Some(data_path.display().to_string());
     summary.traces = Some(csv.display().to_string());
     summary.chart = Some(png.display().to_string());
     summary.samples = n;
@@ -302,10 +322,18 @@ pub fn main(a: SpiceArgs) -> anyhow::Result<ExitCode> {
             relative: if peak > 0.0 { dev / peak } else { dev },
         });
     }
+    let written = [cir.clone(), data_path.clone(), csv.clone(), png.clone()];
     if a.json {
-        return done(&summary);
+        return done(&mut summary, &written);
     }
-    println!("wrote {}, {}", csv.display(), png.display());
+    done(&mut summary, &written)?;
+    println!(
+        "wrote {} (ngspice's raw output), {}, {}, {}",
+        data_path.display(),
+        csv.display(),
+        png.display(),
+        summary.manifest
+    );
     println!();
     println!(
         "circuit (ngspice, R0 {} ohm, op-amp gain {:e}) against anacomp (dopri5, rtol 1e-10), {} samples over {} s:",
@@ -333,8 +361,12 @@ struct Summary {
     deck: String,
     /// False when the deck was only written (no --run, or no ngspice).
     simulated: bool,
+    /// ngspice's own output (`wrdata`), read back for the traces.
+    data: Option<String>,
     traces: Option<String>,
     chart: Option<String>,
+    /// The folder's manifest (docs/cli.md#results-folders).
+    manifest: String,
     samples: usize,
     signals: Vec<SignalRow>,
 }
