@@ -707,3 +707,167 @@ fn spice_names_its_data_file_and_lists_it_in_the_manifest() {
         assert!(d.join("out").join(f).is_file(), "{f}");
     }
 }
+
+#[test]
+fn traces_in_a_notebook_format_with_the_signals_asked_for() {
+    let dir = scratch_root();
+    let d = dir.path();
+    let fig16 = "patchboards/er1193-fig16.yaml";
+    // --signals: a recorder label, then an element the recorder does not carry.
+    let o = anacomp_in(
+        d,
+        &[
+            "run",
+            fig16,
+            "--signals",
+            "Yd,BM,A1",
+            "--no-png",
+            "--out",
+            "c",
+        ],
+    );
+    assert!(o.status.success(), "{}", both(&o));
+    let csv = std::fs::read_to_string(d.join("c/traces.csv")).unwrap();
+    assert_eq!(csv.lines().next().unwrap(), "t,Yd,BM,A1");
+    let rows = csv.lines().count();
+    // The units in the header, behind a flag; the numbers are the same.
+    let o = anacomp_in(
+        d,
+        &[
+            "run",
+            fig16,
+            "--signals",
+            "Yd,BM",
+            "--units-in-header",
+            "--no-png",
+            "--out",
+            "u",
+        ],
+    );
+    assert!(o.status.success(), "{}", both(&o));
+    let u = std::fs::read_to_string(d.join("u/traces.csv")).unwrap();
+    assert_eq!(u.lines().next().unwrap(), "t [s],Yd [m/s],BM [N*m]");
+    assert_eq!(u.lines().nth(7).unwrap(), {
+        let l = csv.lines().nth(7).unwrap();
+        l[..l.rfind(',').unwrap()].to_string()
+    });
+    // `--out -`: the one stream on stdout, the same bytes.
+    let o = anacomp_in(
+        d,
+        &[
+            "run",
+            fig16,
+            "--signals",
+            "Yd,BM",
+            "--units-in-header",
+            "--out",
+            "-",
+        ],
+    );
+    assert!(o.status.success(), "{}", both(&o));
+    assert_eq!(stdout(&o), u);
+    assert!(stderr(&o).contains("traces on stdout"), "{}", stderr(&o));
+    // JSON: the columns by name, their order and units.
+    let o = anacomp_in(
+        d,
+        &[
+            "run",
+            fig16,
+            "--signals",
+            "BM",
+            "--format",
+            "json",
+            "--no-png",
+            "--out",
+            "j",
+        ],
+    );
+    assert!(o.status.success(), "{}", both(&o));
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("j/traces.json")).unwrap()).unwrap();
+    assert_eq!(j["order"], serde_json::json!(["t", "BM"]));
+    assert_eq!(j["units"]["BM"], "N*m");
+    assert_eq!(j["columns"]["BM"].as_array().unwrap().len(), rows - 1);
+    // A name that is neither is an error with a hint.
+    let o = anacomp_in(d, &["run", fig16, "--signals", "BX", "--out", "x"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("did you mean `BM`?"), "{}", stderr(&o));
+    assert!(
+        !d.join("x").exists(),
+        "nothing written for a refused command line"
+    );
+
+    // npz: numpy reads it, with the same numbers as the CSV.
+    let o = anacomp_in(
+        d,
+        &[
+            "run",
+            fig16,
+            "--signals",
+            "Yd,BM,A1",
+            "--format",
+            "npz",
+            "--no-png",
+            "--out",
+            "out",
+        ],
+    );
+    assert!(o.status.success(), "{}", both(&o));
+    let has_numpy = Command::new("python3")
+        .args(["-c", "import numpy"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !has_numpy {
+        println!(
+            "SKIPPED the numpy.load check: python3 with numpy is not installed (pip install numpy)"
+        );
+        return;
+    }
+    let check = format!(
+        "import numpy\nd = numpy.load('out/traces.npz')\nassert sorted(d.keys()) == ['A1', 'BM', 'Yd', 't'], d.keys()\n\
+         c = numpy.loadtxt('c/traces.csv', delimiter=',', skiprows=1)\n\
+         assert d['t'].shape == ({},), d['t'].shape\n\
+         assert (d['t'] == c[:, 0]).all() and (d['Yd'] == c[:, 1]).all() and (d['BM'] == c[:, 2]).all() and (d['A1'] == c[:, 3]).all()\n\
+         print('numpy.load: ok', d['BM'].dtype, d['BM'].shape)",
+        rows - 1
+    );
+    let o = Command::new("python3")
+        .args(["-c", &check])
+        .current_dir(d)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", both(&o));
+    println!("{}", stdout(&o).trim());
+}
+
+#[test]
+fn json_callers_get_errors_as_json() {
+    let dir = tempfile::tempdir().unwrap();
+    for args in [
+        &["run", "nowhere.yaml", "--json"][..],
+        &["run", "--bogus", "--json"],
+        &[
+            "stats",
+            &fig16(),
+            "--input",
+            "Q",
+            "--observe",
+            "BM",
+            "--json",
+        ],
+    ] {
+        let o = anacomp_in(dir.path(), args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        let j: serde_json::Value = serde_json::from_slice(&o.stdout)
+            .unwrap_or_else(|e| panic!("{args:?}: stdout is not JSON ({e}): {}", stdout(&o)));
+        assert_eq!(j["error"]["exit_status"], 2, "{j}");
+        let m = j["error"]["message"].as_str().unwrap();
+        assert!(
+            !m.is_empty() && stderr(&o).contains(m.lines().next().unwrap()),
+            "{j}"
+        );
+    }
+    // Without --json, stdout stays empty.
+    let o = anacomp_in(dir.path(), &["run", "nowhere.yaml"]);
+    assert!(o.stdout.is_empty());
+}

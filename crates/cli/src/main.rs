@@ -99,8 +99,22 @@ fn main() -> ExitCode {
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
-    let cli = Cli::parse();
     let argv: Vec<String> = std::env::args().skip(1).collect();
+    // `--json` asks for JSON on stdout, errors included (the run after a
+    // `--` is another command line).
+    let json = argv
+        .iter()
+        .take_while(|a| a.as_str() != "--")
+        .any(|a| a == "--json");
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) if json && e.use_stderr() => {
+            let code = e.exit_code();
+            println!("{}", json_error(&e.render().to_string(), code as u8));
+            e.exit()
+        }
+        Err(e) => e.exit(),
+    };
     for w in deprecations(&cli.command, &argv) {
         eprintln!("{w}");
     }
@@ -147,10 +161,26 @@ fn main() -> ExitCode {
     match result {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("{}", common::render_error(&e));
-            ExitCode::from(common::exit_code(&e))
+            let (text, code) = (common::render_error(&e), common::exit_code(&e));
+            if json {
+                println!("{}", json_error(&text, code));
+            }
+            eprintln!("{text}");
+            ExitCode::from(code)
         }
     }
+}
+
+/// An error as `--json` callers read it: `{"error": {"message", "exit_status"}}`
+/// on stdout (the text stays on stderr for a person).
+fn json_error(text: &str, code: u8) -> String {
+    serde_json::json!({
+        "error": {
+            "message": text.trim_end(),
+            "exit_status": code,
+        }
+    })
+    .to_string()
 }
 
 /// `anacomp man`: the top page on stdout, or with `--out DIR` the top page

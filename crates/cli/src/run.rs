@@ -16,7 +16,7 @@ use crate::common::{self, InputError};
 /// Run a patch through its modes and record its traces.
 #[derive(Args)]
 #[command(
-    after_help = "Examples:\n  anacomp run patchboards/er1193-fig16.yaml --out out\n  anacomp run patchboards/damped-oscillator.yaml --until 20 --method dopri5 --rtol 1e-9 --json\n  anacomp run patchboards/damped-oscillator.yaml --dt 1.5 --halt-on-overload   # a step too long for rk4: the run grows, halts at the overload, exits 3\n  anacomp run patchboards/er1193-fig1.yaml --xy V,phi\n\nWrites DIR/traces.csv (column t, then one per recorder channel in physical units)\nand DIR/traces.png (the strip chart), and one PNG per X-Y plotter of the patch or of\n--xy X,Y (DIR/xy-N.png). Exit status 3 when halted on an overload."
+    after_help = "Examples:\n  anacomp run patchboards/er1193-fig16.yaml --out out\n  anacomp run patchboards/damped-oscillator.yaml --until 20 --method dopri5 --rtol 1e-9 --json\n  anacomp run patchboards/damped-oscillator.yaml --dt 1.5 --halt-on-overload   # a step too long for rk4: the run grows, halts at the overload, exits 3\n  anacomp run patchboards/er1193-fig1.yaml --xy V,phi\n  anacomp run patchboards/er1193-fig16.yaml --signals BM,Yd --format npz --out nb   # numpy.load('nb/traces.npz')\n  anacomp run patchboards/er1193-fig16.yaml --signals BM,Yd --units-in-header --out - > fig16.csv\n\nWrites DIR/traces.csv (column t, then one per recorder channel in physical units;\n.json or .npz with --format), DIR/manifest.json (docs/cli.md)\nand DIR/traces.png (the strip chart), and one PNG per X-Y plotter of the patch or of\n--xy X,Y (DIR/xy-N.png). Exit status 3 when halted on an overload."
 )]
 pub struct RunArgs {
     /// The patch file (YAML).
@@ -59,9 +59,132 @@ pub struct RunArgs {
     /// Do not write the PNG chart (CSV only).
     #[arg(long)]
     pub no_png: bool,
+    /// The traces to record, in this order: recorder labels or element ids,
+    /// comma-separated (default: the patch's recorder channels).
+    #[arg(long, value_name = "NAME,…", value_delimiter = ',')]
+    pub signals: Vec<String>,
+    /// The traces file: traces.csv, traces.json (column arrays with units) or
+    /// traces.npz (NumPy, one f64 array per column).
+    #[arg(long, value_enum, default_value = "csv")]
+    pub format: TraceFormat,
+    /// CSV only: name each column with its units, `BM [N*m]`, `t [s]`.
+    #[arg(long)]
+    pub units_in_header: bool,
     /// Also plot Y against X on the X-Y plotter (element ids, e.g. `--xy A2,A1`); repeatable.
     #[arg(long, value_name = "X,Y")]
     pub xy: Vec<String>,
+}
+
+/// `--format`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TraceFormat {
+    Csv,
+    Json,
+    Npz,
+}
+
+impl TraceFormat {
+    fn ext(self) -> &'static str {
+        match self {
+            TraceFormat::Csv => "csv",
+            TraceFormat::Json => "json",
+            TraceFormat::Npz => "npz",
+        }
+    }
+}
+
+/// The recording's traces in `format`: `t` (problem seconds), then its columns.
+fn trace_bytes(rec: &Recording, format: TraceFormat, units: bool) -> anyhow::Result<Vec<u8>> {
+    let named: Vec<(String, &[f64])> = rec
+        .columns
+        .iter()
+        .map(|c| {
+            let name = if units {
+                format!("{} [{}]", c.label, c.units)
+            } else {
+                c.label.clone()
+            };
+            (name, c.values.as_slice())
+        })
+        .collect();
+    let columns: Vec<(&str, &[f64])> = named.iter().map(|(n, v)| (n.as_str(), *v)).collect();
+    Ok(match format {
+        TraceFormat::Csv => {
+            anacomp_recorder::csv_string(if units { "t [s]" } else { "t" }, &rec.time, &columns)?
+                .into_bytes()
+        }
+        TraceFormat::Npz => {
+            let mut all = vec![("t", rec.time.as_slice())];
+            all.extend(columns.iter().copied());
+            anacomp_recorder::npz_bytes(&all)?
+        }
+        TraceFormat::Json => {
+            let mut cols = serde_json::Map::new();
+            let mut unit = serde_json::Map::new();
+            cols.insert("t".into(), serde_json::json!(rec.time));
+            unit.insert("t".into(), serde_json::json!("s"));
+            for c in &rec.columns {
+                cols.insert(c.label.clone(), serde_json::json!(c.values));
+                unit.insert(c.label.clone(), serde_json::json!(c.units));
+            }
+            let order: Vec<&str> = std::iter::once("t")
+                .chain(rec.columns.iter().map(|c| c.label.as_str()))
+                .collect();
+            let mut v = serde_json::to_vec(&serde_json::json!({
+                "title": rec.title,
+                "order": order,
+                "units": unit,
+                "columns": cols,
+            }))?;
+            v.push(b'\n');
+            v
+        }
+    })
+}
+
+/// `--signals`: the recorder as asked, in order: a channel by its label or
+/// its element, else an element of the patch (in its own units).
+fn select_signals(net: &mut Netlist, names: &[String]) -> anyhow::Result<()> {
+    let mut chosen = Vec::with_capacity(names.len());
+    for name in names.iter().map(|n| n.trim()).filter(|n| !n.is_empty()) {
+        let by_label = net.channels.iter().find(|c| c.label == name).cloned();
+        let id = net.find(name);
+        let by_signal = id.and_then(|id| net.channels.iter().find(|c| c.signal == id).cloned());
+        let ch = match (by_label, by_signal, id) {
+            (Some(c), _, _) | (None, Some(c), _) => c,
+            (None, None, Some(id)) => {
+                let e = net.element(id);
+                let (units, max) = e
+                    .scale
+                    .as_ref()
+                    .map_or(("MU".to_string(), 1.0), |s| (s.units.clone(), s.max));
+                anacomp_netlist::Channel {
+                    signal: id,
+                    label: name.to_string(),
+                    units,
+                    max,
+                    per_division: None,
+                }
+            }
+            (None, None, None) => {
+                let hint = net
+                    .nearest_name(name)
+                    .map(|n| format!("; did you mean `{n}`?"))
+                    .unwrap_or_default();
+                return Err(InputError(format!(
+                    "error: --signals {name}: neither a recorder label nor an element of {}{hint}",
+                    anacomp_guard::sanitize(&net.file.name)
+                ))
+                .into());
+            }
+        };
+        chosen.push(ch);
+    }
+    if chosen.is_empty() {
+        return Err(InputError("error: --signals: name at least one signal".into()).into());
+    }
+    net.channels = chosen;
+    Ok(())
 }
 
 #[derive(Serialize)]
@@ -94,10 +217,27 @@ pub fn main(a: RunArgs) -> anyhow::Result<ExitCode> {
         common::print_warnings(&l);
     }
     add_plotters(&mut l.net, &a.xy)?;
+    if !a.signals.is_empty() {
+        select_signals(&mut l.net, &a.signals)?;
+    }
+    let to_stdout = a.out.as_os_str() == "-";
+    if to_stdout && a.json {
+        return Err(InputError(
+            "error: --out - puts the traces on stdout; the --json summary cannot go there too (leave one out)".into(),
+        )
+        .into());
+    }
+    if a.units_in_header && a.format != TraceFormat::Csv {
+        return Err(InputError(format!(
+            "error: --units-in-header is for the CSV; the {} traces carry their units already",
+            a.format.ext()
+        ))
+        .into());
+    }
     let prog = common::compile(&l)?;
     let net = &l.net;
     let solver = resolve_solver(&a, net)?;
-    if !a.no_png {
+    if !a.no_png && !to_stdout {
         // The strip chart is drawn after the run: weigh it before the run starts.
         let n_chart = anacomp_run::chart_slots(net).len();
         let h = 220.0 * n_chart.max(1) as f64 + 200.0;
@@ -131,18 +271,45 @@ pub fn main(a: RunArgs) -> anyhow::Result<ExitCode> {
         other => anyhow::Error::from(other).context(format!("running {}", a.patch.display())),
     })?;
 
+    let rec = Recording::of_run(net, &run);
+    let traces = trace_bytes(&rec, a.format, a.units_in_header)?;
+    if to_stdout {
+        use std::io::Write;
+        std::io::stdout().write_all(&traces)?;
+        eprintln!(
+            "{}: {}; {} (traces on stdout; no charts, no manifest)",
+            a.patch.display(),
+            match &run.stop {
+                StopReason::Completed { time } => format!("completed at t = {time} s"),
+                StopReason::HaltedOnOverload { time, element } =>
+                    format!("HALTED on overload of {element} at t = {time:.6} s"),
+            },
+            if run.overloads.is_empty() {
+                "no overloads".to_string()
+            } else {
+                format!("{} overloaded", run.overloads.len())
+            }
+        );
+        return Ok(match run.stop {
+            StopReason::HaltedOnOverload { .. } => ExitCode::from(3),
+            StopReason::Completed { .. } => ExitCode::SUCCESS,
+        });
+    }
     std::fs::create_dir_all(&a.out)
         .with_context(|| format!("cannot create output directory {}", a.out.display()))?;
-    let (csv, png) = (a.out.join("traces.csv"), a.out.join("traces.png"));
+    let file = a.out.join(format!("traces.{}", a.format.ext()));
+    anacomp_recorder::write_atomic(&file, &traces)?;
+    let png = a.out.join("traces.png");
     let png = (!a.no_png).then_some(png.as_path());
-    let written = anacomp_recorder::write_recording(
-        &Recording::of_run(net, &run),
+    let mut written = vec![file];
+    written.extend(anacomp_recorder::write_recording(
+        &rec,
         &Outputs {
-            csv: Some(&csv),
+            csv: None,
             chart: png,
             sheets: png.map(|_| a.out.as_path()),
         },
-    )?;
+    )?);
     let (manifest, removed) = crate::manifest::write(
         &a.out,
         &crate::manifest::Origin {
