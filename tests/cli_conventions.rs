@@ -871,3 +871,41 @@ fn json_callers_get_errors_as_json() {
     let o = anacomp_in(dir.path(), &["run", "nowhere.yaml"]);
     assert!(o.stdout.is_empty());
 }
+
+#[test]
+fn a_dash_is_stdin_for_the_patch_and_stdout_for_one_file() {
+    let dir = scratch_root();
+    let d = dir.path();
+    // The adjoint patch straight into a run, its traces straight out.
+    let o = shell(
+        d,
+        "anacomp adjoint patchboards/er1193-fig1.yaml --input Vw_n --observe BM --t2 10 -o - \
+         | anacomp run - --out - --no-png > w.csv",
+    )
+    .output()
+    .unwrap();
+    assert!(o.status.success(), "{}", both(&o));
+    let csv = std::fs::read_to_string(d.join("w.csv")).unwrap();
+    assert!(csv.starts_with("t,"), "{csv}");
+    assert!(csv.lines().count() > 100, "{csv}");
+    // What adjoint would have printed went to stderr.
+    assert!(
+        stderr(&o).contains("wrote - — the modified adjoint"),
+        "{}",
+        stderr(&o)
+    );
+    // scale time -o - likewise: the patch on stdout, loadable as is.
+    let o = shell(
+        d,
+        "anacomp scale time patchboards/damped-oscillator.yaml --factor 10 -o - | anacomp check -",
+    )
+    .output()
+    .unwrap();
+    assert!(o.status.success(), "{}", both(&o));
+    assert!(stdout(&o).starts_with("-: ok"), "{}", both(&o));
+    assert_eq!(
+        std::fs::read_dir(d).unwrap().count(),
+        2,
+        "only patchboards/ and w.csv"
+    );
+}

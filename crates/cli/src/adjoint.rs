@@ -1,5 +1,6 @@
 //! `anacomp adjoint`: write the modified adjoint patch of a linear patch.
 
+use std::io::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -64,30 +65,33 @@ pub fn main(a: AdjointArgs) -> anyhow::Result<ExitCode> {
         (sa.file, sa.adjoint, sa.w_per_mu, sa.peaks)
     };
     write_patch(&file, &a.out)?;
-    println!(
+    let mut w = crate::scale::report_stream(&a.out);
+    writeln!(
+        w,
         "wrote {} — the modified adjoint of {} for output {} and input {}, t2 = {t2} s",
         a.out.display(),
         a.patch.display(),
         a.output,
         a.input
-    );
-    println!(
+    )?;
+    writeln!(
+        w,
         "  weighting function W(t2, t2 − t̄) on {} ({} per machine unit)",
         adj.w_id, w_per_mu
-    );
+    )?;
     if let Some(ms) = &adj.ms_id {
-        println!("  mean square ∫W² dt̄ on {ms}");
+        writeln!(w, "  mean square ∫W² dt̄ on {ms}")?;
     }
-    println!("  rule 5 impulse ×{} (as ICs):", adj.impulse_scale);
+    writeln!(w, "  rule 5 impulse ×{} (as ICs):", adj.impulse_scale)?;
     for (id, ic) in adj.ics.iter().filter(|x| x.1 != 0.0) {
-        println!("    {id:<12} IC {ic:+.6}");
+        writeln!(w, "    {id:<12} IC {ic:+.6}")?;
     }
     if adj.direct != 0.0 {
-        println!("  note: W also has a direct impulse {:.6e}·δ(t2 − t1) (input straight to output), not recordable", adj.direct / adj.impulse_scale);
+        writeln!(w, "  note: W also has a direct impulse {:.6e}·δ(t2 − t1) (input straight to output), not recordable", adj.direct / adj.impulse_scale)?;
     }
     if !peaks.is_empty() {
         let worst = peaks.iter().fold(0.0f64, |m, p| m.max(p.1));
-        println!("  rescaled from a trial run: {} amplifiers, largest peak {:.1} % of reference, no overload", peaks.len(), 100.0 * worst);
+        writeln!(w, "  rescaled from a trial run: {} amplifiers, largest peak {:.1} % of reference, no overload", peaks.len(), 100.0 * worst)?;
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -26,7 +26,7 @@ pub struct CheckArgs {
 }
 
 pub fn main(a: CheckArgs) -> anyhow::Result<ExitCode> {
-    let file = anacomp_patch::load_file(&a.patch).map_err(|e| InputError(e.to_string()))?;
+    let file = common::load_patch(&a.patch, None)?;
     let section = file.variant_section_problems();
     if !section.is_empty() {
         return Err(InputError(file.source.render_all(&section)).into());

@@ -102,9 +102,26 @@ impl VariantArg {
     }
 }
 
-/// Reads a patch and applies the named variant, if any.
+/// Reads a patch (`-`: from stdin) and applies the named variant, if any.
 pub fn load_patch(path: &Path, variant: Option<&str>) -> anyhow::Result<Patch> {
-    let patch = anacomp_patch::load_file(path).map_err(|e| InputError(e.to_string()))?;
+    let patch = if path.as_os_str() == "-" {
+        use std::io::Read;
+        let mut text = String::new();
+        std::io::stdin()
+            .take(anacomp_patch::MAX_PATCH_BYTES + 1)
+            .read_to_string(&mut text)
+            .map_err(|e| InputError(format!("error: cannot read the patch from stdin: {e}")))?;
+        if text.len() as u64 > anacomp_patch::MAX_PATCH_BYTES {
+            return Err(InputError(format!(
+                "error: the patch on stdin is larger than {} bytes",
+                anacomp_patch::MAX_PATCH_BYTES
+            ))
+            .into());
+        }
+        anacomp_patch::load_str("<stdin>", &text).map_err(|e| InputError(e.to_string()))?
+    } else {
+        anacomp_patch::load_file(path).map_err(|e| InputError(e.to_string()))?
+    };
     match variant {
         None => Ok(patch),
         Some(v) => patch

@@ -1,6 +1,7 @@
 //! `anacomp scale`: amplitude and time scaling from max-value tables and pot
 //! sheets, both ways, and the operator's rescaling after a run.
 
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -119,7 +120,22 @@ fn load_sheets(f: &sheets::Forward) -> anyhow::Result<(PotSheet, MaxValues)> {
     Ok((f.pots.pots()?, f.max.max_values()?))
 }
 
-/// Writes a generated patch after checking that it loads and validates.
+/// True for `-o -`: the one file goes to stdout (and what would be printed, to stderr).
+pub fn is_stdout(output: &Path) -> bool {
+    output.as_os_str() == "-"
+}
+
+/// Where a command's report goes: stdout, or stderr when stdout carries the file.
+pub fn report_stream(output: &Path) -> Box<dyn std::io::Write> {
+    if is_stdout(output) {
+        Box::new(std::io::stderr())
+    } else {
+        Box::new(std::io::stdout())
+    }
+}
+
+/// Writes a generated patch after checking that it loads and validates
+/// (`-` writes it to stdout).
 pub fn write_patch(file: &anacomp_patch::PatchFile, output: &Path) -> anyhow::Result<()> {
     let text =
         anacomp_patch::to_yaml(file).map_err(|e| anyhow::anyhow!("cannot write YAML: {e}"))?;
@@ -128,6 +144,11 @@ pub fn write_patch(file: &anacomp_patch::PatchFile, output: &Path) -> anyhow::Re
         .map_err(|e| anyhow::anyhow!("generated patch does not reload (a bug): {e}"))?;
     anacomp_netlist::validate(&reloaded, Default::default())
         .map_err(|e| anyhow::anyhow!("generated patch does not validate (a bug): {e}"))?;
+    if is_stdout(output) {
+        use std::io::Write;
+        std::io::stdout().write_all(text.as_bytes())?;
+        return Ok(());
+    }
     anacomp_recorder::write_atomic(output, text.as_bytes())?;
     Ok(())
 }
@@ -320,10 +341,11 @@ pub fn main(a: ScaleArgs) -> anyhow::Result<ExitCode> {
                 .into());
             }
             write_patch(&file, &output)?;
-            println!(
+            writeln!(
+                report_stream(&output),
                 "wrote {} (time scale ×{factor}: integrator gains ÷{factor}, run times ×{factor})",
                 output.display()
-            );
+            )?;
         }
         ScaleCommand::Suggest {
             patch,

@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use clap::Args;
 use serde::Serialize;
 
-use crate::common::InputError;
+use crate::common;
 
 /// List the named variants of a patch.
 #[derive(Args)]
@@ -31,7 +31,7 @@ struct Row {
 }
 
 pub fn main(a: VariantsArgs) -> anyhow::Result<ExitCode> {
-    let p = anacomp_patch::load_file(&a.patch).map_err(|e| InputError(e.to_string()))?;
+    let p = common::load_patch(&a.patch, None)?;
     let rows: Vec<Row> = p
         .variant_summaries()
         .into_iter()
