@@ -13,7 +13,7 @@ use plotters::style::text_anchor::HPos;
 use plotters_backend::BackendCoord;
 use plotters_backend::DrawingErrorKind;
 
-use crate::draw::{encode_png, pen, plot_err, put_text, render_rgb, Canvas, INK};
+use crate::draw::{encode_png, fit_label, pen, plot_err, put_text, render_rgb, Canvas, INK};
 use crate::font::FAMILY;
 use crate::scale::fmt_num;
 use crate::{write_atomic, RecorderError};
@@ -37,6 +37,8 @@ pub struct XyPlot<'a> {
 pub const XY_SIZE: (u32, u32) = (1100, 800);
 
 const PAGE: RGBColor = RGBColor(253, 252, 248);
+/// Blank pixels left and right of the title.
+const TITLE_MARGIN: i32 = 16;
 const GRID_MINOR: RGBColor = RGBColor(232, 230, 222);
 const GRID_MAJOR: RGBColor = RGBColor(196, 192, 180);
 
@@ -115,15 +117,26 @@ fn draw_plot(
 ) -> Result<(), RecorderError> {
     area.fill(&PAGE).map_err(plot_err)?;
     let (w, _) = area.dim_in_pixel();
-    put_text(
-        area,
-        plot.title,
-        w as i32 / 2,
-        16.0,
-        26.0,
-        &INK,
-        HPos::Center,
-    )?;
+    // The title fits the sheet: one line, smaller if need be, else two
+    // smaller lines in the same band, and only then cut with an ellipsis.
+    let room = w as i32 - 2 * TITLE_MARGIN;
+    let (mut lines, mut size) = fit_label(area, plot.title, room, 26.0, 18.0, false)?;
+    if lines[0].ends_with('…') && !plot.title.ends_with('…') {
+        (lines, size) = fit_label(area, plot.title, room, 20.0, 12.0, true)?;
+    }
+    let step = size * 1.2;
+    let top = if lines.len() == 1 { 16.0 } else { 6.0 };
+    for (i, l) in lines.iter().enumerate() {
+        put_text(
+            area,
+            l,
+            w as i32 / 2,
+            top + i as f64 * step,
+            size,
+            &INK,
+            HPos::Center,
+        )?;
+    }
     let body = area.margin(56, 16, 16, 28);
 
     let mut chart = ChartBuilder::on(&body)
@@ -301,6 +314,48 @@ mod tests {
             .filter(|c| c[0] == p.0 && c[1] == p.1 && c[2] == p.2)
             .count();
         assert!(inked > 300);
+    }
+
+    #[test]
+    fn a_long_title_stays_inside_the_sheet() {
+        let a: Vec<(f64, f64)> = (0..100)
+            .map(|i| (i as f64, (i as f64 * 0.1).sin()))
+            .collect();
+        let long = "ER-1193 Figure 16: Saturn V at t = 80 s, response to the L = 304 filtered 10 x unit impulse (Figure 5)";
+        for title in [long, "short"] {
+            let plot = XyPlot {
+                title,
+                x_label: "x",
+                y_label: "y",
+                curves: vec![Curve {
+                    label: "sine",
+                    points: &a,
+                }],
+            };
+            let (w, h) = XY_SIZE;
+            let buf = render_xy_plot_rgb(&plot, w, h).unwrap();
+            let px = |x: u32, y: u32| {
+                let i = 3 * (y * w + x) as usize;
+                (buf[i], buf[i + 1], buf[i + 2])
+            };
+            let page = (PAGE.0, PAGE.1, PAGE.2);
+            // The title band (above the plot's margin): ink in it, none at its edges.
+            let band = 0..56;
+            let inked = |x: u32| band.clone().any(|y| px(x, y) != page);
+            let cols: Vec<u32> = (0..w).filter(|&x| inked(x)).collect();
+            assert!(!cols.is_empty(), "{title}: no title drawn");
+            let (first, last) = (cols[0], *cols.last().unwrap());
+            assert!(
+                first >= TITLE_MARGIN as u32 / 2 && last < w - TITLE_MARGIN as u32 / 2,
+                "{title}: title ink spans x = {first}..{last} of {w}: cut at an edge"
+            );
+            if title == long {
+                assert!(
+                    last - first > w / 2,
+                    "the long title uses the width: {first}..{last}"
+                );
+            }
+        }
     }
 
     #[test]
