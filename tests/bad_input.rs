@@ -1,6 +1,8 @@
 //! The bad-input catalogue: every file in `tests/bad-input/` is checked with
 //! `anacomp check` and its exit status and output compared with the golden
 //! `.expected` file beside it. A first line `# args: ...` adds arguments.
+//! The partial-result files in `tests/bad-input/partial/` (the crashes the
+//! fuzz target `partial` found) go through `anacomp merge` the same way.
 //! Regenerate the golden files with `ANACOMP_BLESS=1 cargo test --test bad_input`
 //! and review the diff.
 
@@ -13,9 +15,15 @@ fn catalogue() -> PathBuf {
 }
 
 fn run_check(dir: &Path, name: &str, args: &[&str]) -> (i32, String, Duration) {
+    run_anacomp(dir, &["check"], name, args)
+}
+
+/// `anacomp COMMAND ARGS NAME` in `dir`: its exit status, its output as the
+/// golden files hold it, and how long it took.
+fn run_anacomp(dir: &Path, command: &[&str], name: &str, args: &[&str]) -> (i32, String, Duration) {
     let t0 = Instant::now();
     let out = Command::new(env!("CARGO_BIN_EXE_anacomp"))
-        .arg("check")
+        .args(command)
         .args(args)
         .arg(name)
         .current_dir(dir)
@@ -36,7 +44,6 @@ fn run_check(dir: &Path, name: &str, args: &[&str]) -> (i32, String, Duration) {
 #[test]
 fn catalogue_matches_golden_output() {
     let dir = catalogue();
-    let bless = std::env::var_os("ANACOMP_BLESS").is_some();
     let mut names: Vec<String> = std::fs::read_dir(&dir)
         .unwrap()
         .filter_map(|e| e.ok())
@@ -45,10 +52,8 @@ fn catalogue_matches_golden_output() {
         .collect();
     names.sort();
     assert!(names.len() >= 20, "the catalogue has {} cases", names.len());
-    let mut failures = Vec::new();
-    for name in &names {
-        let path = dir.join(name);
-        let first = std::fs::read(&path).unwrap();
+    let failures = compare_with_golden(&dir, &names, |name| {
+        let first = std::fs::read(dir.join(name)).unwrap();
         let first = String::from_utf8_lossy(&first)
             .lines()
             .next()
@@ -58,10 +63,30 @@ fn catalogue_matches_golden_output() {
             .strip_prefix("# args:")
             .map(|a| a.split_whitespace().collect())
             .unwrap_or_default();
-        let (code, got, took) = run_check(&dir, name, &args);
+        run_check(&dir, name, &args)
+    });
+    assert!(
+        failures.is_empty(),
+        "{} case(s) differ:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
+}
+
+/// Runs each case and compares its output with `NAME.expected` beside it
+/// (or writes that file under ANACOMP_BLESS); returns the differences.
+fn compare_with_golden(
+    dir: &Path,
+    names: &[String],
+    run: impl Fn(&str) -> (i32, String, Duration),
+) -> Vec<String> {
+    let bless = std::env::var_os("ANACOMP_BLESS").is_some();
+    let mut failures = Vec::new();
+    for name in names {
+        let (code, got, took) = run(name);
         assert!(code != 101, "{name}: anacomp panicked:\n{got}");
         assert!(took < Duration::from_secs(10), "{name}: took {took:?}");
-        let expected_path = path.with_extension("expected");
+        let expected_path = dir.join(name).with_extension("expected");
         if bless {
             std::fs::write(&expected_path, &got).unwrap();
             continue;
@@ -76,6 +101,28 @@ fn catalogue_matches_golden_output() {
             failures.push(format!("== {name}\n--- expected\n{want}\n--- got\n{got}"));
         }
     }
+    failures
+}
+
+#[test]
+fn partial_result_files_that_once_crashed_merge_are_refused() {
+    let dir = catalogue().join("partial");
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".json"))
+        .collect();
+    names.sort();
+    assert!(!names.is_empty(), "no partial cases in {}", dir.display());
+    let failures = compare_with_golden(&dir, &names, |name| {
+        let r = run_anacomp(&dir, &["merge", "-o", "merged.json"], name, &[]);
+        assert!(
+            !dir.join("merged.json").exists(),
+            "{name}: merge wrote a result"
+        );
+        r
+    });
     assert!(
         failures.is_empty(),
         "{} case(s) differ:\n{}",

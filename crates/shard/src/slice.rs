@@ -8,11 +8,29 @@ use std::str::FromStr;
 use serde::{Deserialize, Serialize};
 
 /// Shard `index` of `count`, counted from 0 like `SLURM_ARRAY_TASK_ID`.
+/// Read from a file it is checked as `--shard` is: a count of 0 or an
+/// index past the count is an error, not a division by zero later.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(try_from = "ShardFields")]
 pub struct Shard {
     pub index: u32,
     pub count: u32,
+}
+
+/// A shard as a file spells it, before [`Shard::new`] has checked it.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ShardFields {
+    index: u32,
+    count: u32,
+}
+
+impl TryFrom<ShardFields> for Shard {
+    type Error = ShardError;
+
+    fn try_from(f: ShardFields) -> Result<Shard, ShardError> {
+        Shard::new(f.index, f.count)
+    }
 }
 
 /// The most shards one run may be cut into (a Slurm array is usually capped
@@ -78,6 +96,17 @@ impl FromStr for Shard {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_shard_read_from_a_file_is_checked_like_the_flag() {
+        // Found by the `partial` fuzz target: a count of 0 divided by zero in range().
+        let e = serde_json::from_str::<Shard>(r#"{"index": 1, "count": 0}"#).unwrap_err();
+        assert!(e.to_string().contains("shard count must be 1"), "{e}");
+        let e = serde_json::from_str::<Shard>(r#"{"index": 4, "count": 4}"#).unwrap_err();
+        assert!(e.to_string().contains("K must be below N"), "{e}");
+        let s: Shard = serde_json::from_str(r#"{"index": 3, "count": 4}"#).unwrap();
+        assert_eq!(s.range(8), 6..8);
+    }
     use proptest::prelude::*;
 
     #[test]
