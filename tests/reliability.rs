@@ -711,7 +711,7 @@ fn fig16_stats<'a>(method: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
         "patchboards/er1193-fig16.yaml",
         "--input",
         "I",
-        "--output",
+        "--observe",
         "BM",
         "--intensity",
         "3.14",
