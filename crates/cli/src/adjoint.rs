@@ -1,5 +1,6 @@
 //! `anacomp adjoint`: write the modified adjoint patch of a linear patch.
 
+use std::io::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -12,7 +13,7 @@ use crate::scale::write_patch;
 /// Build the modified adjoint patch by the report's six reversal rules.
 #[derive(Args)]
 #[command(
-    after_help = "Examples:\n  anacomp adjoint patchboards/er1193-fig1.yaml --input Vw_n --output BM --t2 10 -o fig2.yaml\n  anacomp adjoint patchboards/er1193-fig16.yaml --input I --output BM --mean-square -o fig16-bm.yaml\n  anacomp run fig2.yaml                  # its W channel is W(t2, t2 − t̄) against t̄\n\nThe generated patch is an ordinary patch: it loads, runs, prints its pots and can be fed to\nevery command. Every element records the original element and the rule that produced it."
+    after_help = "Examples:\n  anacomp adjoint patchboards/er1193-fig1.yaml --input Vw_n --observe BM --t2 10 -o fig2.yaml\n  anacomp adjoint patchboards/er1193-fig16.yaml --input I --observe BM --mean-square -o fig16-bm.yaml\n  anacomp run fig2.yaml                  # its W channel is W(t2, t2 − t̄) against t̄\n\nThe generated patch is an ordinary patch: it loads, runs, prints its pots and can be fed to\nevery command. Every element records the original element and the rule that produced it."
 )]
 pub struct AdjointArgs {
     /// The patch file (YAML).
@@ -22,8 +23,8 @@ pub struct AdjointArgs {
     /// The element where the input enters (a noise generator or reference).
     #[arg(long)]
     pub input: String,
-    /// The amplifier whose output is of interest.
-    #[arg(long)]
+    /// The observed amplifier: the one whose output is of interest.
+    #[arg(long = "observe", alias = "output", value_name = "AMPLIFIER")]
     pub output: String,
     /// Observation time t2, problem seconds (default: the patch's run length).
     #[arg(long)]
@@ -64,30 +65,33 @@ pub fn main(a: AdjointArgs) -> anyhow::Result<ExitCode> {
         (sa.file, sa.adjoint, sa.w_per_mu, sa.peaks)
     };
     write_patch(&file, &a.out)?;
-    println!(
+    let mut w = crate::scale::report_stream(&a.out);
+    writeln!(
+        w,
         "wrote {} — the modified adjoint of {} for output {} and input {}, t2 = {t2} s",
         a.out.display(),
         a.patch.display(),
         a.output,
         a.input
-    );
-    println!(
+    )?;
+    writeln!(
+        w,
         "  weighting function W(t2, t2 − t̄) on {} ({} per machine unit)",
         adj.w_id, w_per_mu
-    );
+    )?;
     if let Some(ms) = &adj.ms_id {
-        println!("  mean square ∫W² dt̄ on {ms}");
+        writeln!(w, "  mean square ∫W² dt̄ on {ms}")?;
     }
-    println!("  rule 5 impulse ×{} (as ICs):", adj.impulse_scale);
+    writeln!(w, "  rule 5 impulse ×{} (as ICs):", adj.impulse_scale)?;
     for (id, ic) in adj.ics.iter().filter(|x| x.1 != 0.0) {
-        println!("    {id:<12} IC {ic:+.6}");
+        writeln!(w, "    {id:<12} IC {ic:+.6}")?;
     }
     if adj.direct != 0.0 {
-        println!("  note: W also has a direct impulse {:.6e}·δ(t2 − t1) (input straight to output), not recordable", adj.direct / adj.impulse_scale);
+        writeln!(w, "  note: W also has a direct impulse {:.6e}·δ(t2 − t1) (input straight to output), not recordable", adj.direct / adj.impulse_scale)?;
     }
     if !peaks.is_empty() {
         let worst = peaks.iter().fold(0.0f64, |m, p| m.max(p.1));
-        println!("  rescaled from a trial run: {} amplifiers, largest peak {:.1} % of reference, no overload", peaks.len(), 100.0 * worst);
+        writeln!(w, "  rescaled from a trial run: {} amplifiers, largest peak {:.1} % of reference, no overload", peaks.len(), 100.0 * worst)?;
     }
     Ok(ExitCode::SUCCESS)
 }

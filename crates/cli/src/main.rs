@@ -13,12 +13,14 @@ mod common;
 mod console;
 mod draw;
 mod knobs;
+mod manifest;
 mod merge;
 mod optimize;
 mod pots;
 mod run;
 mod scale;
 mod shard;
+mod sheets;
 mod slurm;
 mod spice;
 mod stats;
@@ -27,14 +29,14 @@ mod variants;
 
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, Parser, Subcommand};
 
 #[derive(Parser)]
 #[command(
     name = "anacomp",
     version,
     about = "A virtual analog computer: load a patchboard, run it, record its traces",
-    after_help = "Examples:\n  anacomp run patchboards/er1193-fig16.yaml --out out\n  anacomp check patchboards/er1193-fig16.yaml\n  anacomp variants patchboards/er1193-fig16.yaml\n  anacomp pots patchboards/er1193-fig16.yaml\n  anacomp scale forward --set g2=0.023\n  anacomp stats PATCH … --method monte-carlo --shard 0/4 -o part-0.json   (then `anacomp merge part-*.json -o result.json`)\n  anacomp console patchboards/er1193-fig16.yaml\n  anacomp slurm --shards 4 -- stats PATCH … --method monte-carlo   (a Slurm job array)\n\nSee `anacomp <command> --help` for each command."
+    after_help = "Examples:\n  anacomp run patchboards/er1193-fig16.yaml --out out\n  anacomp check patchboards/er1193-fig16.yaml\n  anacomp variants patchboards/er1193-fig16.yaml\n  anacomp pots patchboards/er1193-fig16.yaml\n  anacomp scale forward --set g2=0.023\n  anacomp stats patchboards/er1193-fig16.yaml --input I --observe BM --intensity 3.141592653589793 --method monte-carlo --runs 400 --shard 0/4 -o part-0.json\n  anacomp console patchboards/er1193-fig16.yaml\n  anacomp slurm --shards 4 -- stats patchboards/er1193-fig16.yaml --input I --observe BM --intensity 3.141592653589793 --method monte-carlo   # a Slurm job array in slurm/\n\nShards 0/4 … 3/4 of a Monte Carlo are put together with `anacomp merge part-*.json -o result.json`.\nEvery example runs as printed from the repository's root (docs/cli.md).\nSee `anacomp <command> --help` for each command."
 )]
 struct Cli {
     #[command(subcommand)]
@@ -69,6 +71,24 @@ enum Command {
     Spice(spice::SpiceArgs),
     Variants(variants::VariantsArgs),
     Console(console::ConsoleArgs),
+    /// Print a shell completion script: `anacomp completions bash > ~/.local/share/bash-completion/completions/anacomp`.
+    #[command(
+        after_help = "Examples:\n  anacomp completions bash > anacomp.bash   # then: source anacomp.bash\n  anacomp completions zsh > _anacomp        # put it on $fpath\n  anacomp completions fish > anacomp.fish   # ~/.config/fish/completions/"
+    )]
+    Completions {
+        /// The shell.
+        #[arg(value_enum)]
+        shell: clap_complete::Shell,
+    },
+    /// Print the manual page (roff), or write one page per command into a folder.
+    #[command(
+        after_help = "Examples:\n  anacomp man > anacomp.1           # then: man ./anacomp.1\n  anacomp man --out man1            # man1/anacomp.1, man1/anacomp-run.1, …"
+    )]
+    Man {
+        /// Write anacomp.1 and anacomp-COMMAND.1 for every command here (created).
+        #[arg(long, value_name = "DIR")]
+        out: Option<std::path::PathBuf>,
+    },
 }
 
 fn main() -> ExitCode {
@@ -79,7 +99,25 @@ fn main() -> ExitCode {
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
-    let cli = Cli::parse();
+    let argv: Vec<String> = std::env::args().skip(1).collect();
+    // `--json` asks for JSON on stdout, errors included (the run after a
+    // `--` is another command line).
+    let json = argv
+        .iter()
+        .take_while(|a| a.as_str() != "--")
+        .any(|a| a == "--json");
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) if json && e.use_stderr() => {
+            let code = e.exit_code();
+            println!("{}", json_error(&e.render().to_string(), code as u8));
+            e.exit()
+        }
+        Err(e) => e.exit(),
+    };
+    for w in deprecations(&cli.command, &argv) {
+        eprintln!("{w}");
+    }
     let d = anacomp_guard::Budget::DEFAULT;
     anacomp_guard::Budget {
         max_steps: cli.max_steps.unwrap_or(d.max_steps),
@@ -109,12 +147,168 @@ fn main() -> ExitCode {
         Command::Spice(a) => spice::main(a),
         Command::Variants(a) => variants::main(a),
         Command::Console(a) => console::main(a),
+        Command::Completions { shell } => {
+            clap_complete::generate(
+                shell,
+                &mut Cli::command(),
+                "anacomp",
+                &mut std::io::stdout(),
+            );
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Man { out } => man(out.as_deref()),
     };
     match result {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("{}", common::render_error(&e));
-            ExitCode::from(common::exit_code(&e))
+            let (text, code) = (common::render_error(&e), common::exit_code(&e));
+            if json {
+                println!("{}", json_error(&text, code));
+            }
+            eprintln!("{text}");
+            ExitCode::from(code)
         }
+    }
+}
+
+/// An error as `--json` callers read it: `{"error": {"message", "exit_status"}}`
+/// on stdout (the text stays on stderr for a person).
+fn json_error(text: &str, code: u8) -> String {
+    serde_json::json!({
+        "error": {
+            "message": text.trim_end(),
+            "exit_status": code,
+        }
+    })
+    .to_string()
+}
+
+/// `anacomp man`: the top page on stdout, or with `--out DIR` the top page
+/// and one page per command (its options and examples) as files.
+fn man(out: Option<&std::path::Path>) -> anyhow::Result<ExitCode> {
+    use std::io::Write;
+    let cmd = Cli::command();
+    let page = |c: clap::Command| -> anyhow::Result<Vec<u8>> {
+        let mut v = Vec::new();
+        clap_mangen::Man::new(c).render(&mut v)?;
+        Ok(v)
+    };
+    let Some(dir) = out else {
+        std::io::stdout().write_all(&page(cmd)?)?;
+        return Ok(ExitCode::SUCCESS);
+    };
+    anacomp_guard::check_output(dir).map_err(|e| common::InputError(format!("error: {e}")))?;
+    std::fs::create_dir_all(dir)?;
+    let mut written = vec![dir.join("anacomp.1")];
+    anacomp_recorder::write_atomic(&written[0], &page(cmd.clone())?)?;
+    for sub in cmd.get_subcommands() {
+        let name = format!("anacomp-{}", sub.get_name());
+        let p = dir.join(format!("{name}.1"));
+        let sub = sub
+            .clone()
+            .bin_name(format!("anacomp {}", sub.get_name()))
+            .version(env!("CARGO_PKG_VERSION"))
+            .display_name(name);
+        anacomp_recorder::write_atomic(&p, &page(sub)?)?;
+        written.push(p);
+    }
+    eprintln!("wrote {} pages in {}", written.len(), dir.display());
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The old spellings a command line used, each with its warning: `--output`
+/// for the observed amplifier (now `--observe`) or for one file (now
+/// `-o`/`--output-file`), `--out` for one file (a folder's flag), and `-o`
+/// for `run`'s and `spice`'s folder (now `--out`). They still work
+/// (docs/cli.md). Arguments after `--` belong to another command line.
+fn deprecations(cmd: &Command, argv: &[String]) -> Vec<String> {
+    let used = |flag: &str| {
+        argv.iter()
+            .take_while(|a| a.as_str() != "--")
+            .any(|a| a == flag || a.starts_with(&format!("{flag}=")))
+    };
+    let short_o = argv
+        .iter()
+        .take_while(|a| a.as_str() != "--")
+        .any(|a| a.starts_with("-o"));
+    let warn = |old: &str, new: &str| {
+        format!(
+            "warning: `{old}` is deprecated here; use {new} (docs/cli.md: one name, one meaning)"
+        )
+    };
+    let mut w = Vec::new();
+    match cmd {
+        Command::Adjoint(_) | Command::Stats(_) | Command::Sweep(_) | Command::Console(_) => {
+            if used("--output") {
+                w.push(warn(
+                    "--output",
+                    "`--observe AMPLIFIER` for the observed amplifier",
+                ));
+            }
+        }
+        Command::Draw(_) | Command::Scale(_) => {
+            if used("--output") {
+                w.push(warn("--output", "`-o`/`--output-file FILE`"));
+            }
+        }
+        Command::Run(_) | Command::Spice(_) => {
+            if short_o {
+                w.push(warn("-o", "`--out DIR` for the folder of results"));
+            }
+        }
+        Command::Check(_)
+        | Command::Claims(_)
+        | Command::Pots(_)
+        | Command::Optimize(_)
+        | Command::Merge(_)
+        | Command::Slurm(_)
+        | Command::Variants(_)
+        | Command::Completions { .. }
+        | Command::Man { .. } => {}
+    }
+    if matches!(
+        cmd,
+        Command::Stats(_) | Command::Sweep(_) | Command::Merge(_)
+    ) && used("--out")
+    {
+        w.push(warn(
+            "--out",
+            "`-o`/`--output-file FILE` (`--out` names a folder)",
+        ));
+    }
+    w
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn warnings(line: &str) -> Vec<String> {
+        let argv: Vec<String> = line.split_whitespace().map(String::from).collect();
+        let cli = Cli::try_parse_from(std::iter::once("anacomp".to_string()).chain(argv.clone()))
+            .unwrap();
+        deprecations(&cli.command, &argv)
+    }
+
+    #[test]
+    fn old_spellings_warn_and_new_ones_do_not() {
+        assert!(warnings("stats p.yaml --input I --observe BM").is_empty());
+        assert_eq!(warnings("stats p.yaml --input I --output BM").len(), 1);
+        assert_eq!(
+            warnings("adjoint p.yaml --input I --output=BM -o a.yaml").len(),
+            1
+        );
+        assert!(warnings("adjoint p.yaml --input I --observe BM --output-file a.yaml").is_empty());
+        assert_eq!(warnings("draw p.yaml --output d.svg").len(), 1);
+        assert!(warnings("draw p.yaml -o d.svg").is_empty());
+        assert_eq!(warnings("run p.yaml -o out").len(), 1);
+        assert!(warnings("run p.yaml --out out").is_empty());
+        assert_eq!(warnings("merge a.json --out r.json").len(), 1);
+        assert!(warnings("merge a.json -o r.json").is_empty());
+        // The run after `--` warns itself when it runs.
+        assert!(warnings(
+            "slurm --shards 2 -- stats p.yaml --input I --output BM --method monte-carlo"
+        )
+        .is_empty());
     }
 }

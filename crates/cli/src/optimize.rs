@@ -21,12 +21,12 @@ use serde::Serialize;
 
 use crate::common::{self, InputError};
 use crate::knobs::Knobs;
-use crate::scale::Sheets;
+use crate::sheets::Sheets;
 
 /// Minimize 3σ (or σ, or the mean square) of an output over pot settings or coefficients.
 #[derive(Args)]
 #[command(
-    after_help = "Examples:\n  anacomp optimize patchboards/er1193-fig16.yaml --input I --intensity 3.141592653589793 \\\n      --minimize 3sigma:BM --subject-to \"3sigma:Yd<=0.5\" --over P14,P18,P23\n  anacomp optimize patchboards/er1193-fig16.yaml --input I --intensity 3.141592653589793 \\\n      --minimize 3sigma:BM --subject-to \"3sigma:Yd<=0.45\" --over a0,a1,g2 \\\n      --bounds a0=0.2:1.2,a1=0.5:2.5,g2=0:0.06 --grid 9 --csv path.csv\n\nQUANTITY is 3sigma:OUTPUT, sigma:OUTPUT or ms:OUTPUT (the mean square), in the output's\nphysical units. A constraint is QUANTITY<=LIMIT or QUANTITY>=LIMIT (repeatable). --over\nnames pots (set directly; bounds default to [0, 1]) or coefficients of the sheet (g2, a0,\na1, …: set through the forward scaling pass, like `sweep`; bounds required). The search\nstarts at the patch's values (a coefficient's value on the sheet) unless --start says.\n\nThe estimator is the Lyapunov equation unless --method says (adjoint, statistical-\nlinearization for a nonlinear patch); Monte Carlo's noise would mislead the search.\n--grid N evaluates N points per variable over the bounds and checks that the optimum is\nthe grid's best feasible point or better."
+    after_help = "Examples:\n  anacomp optimize patchboards/er1193-fig16.yaml --input I --intensity 3.141592653589793 \\\n      --minimize 3sigma:BM --subject-to \"3sigma:Yd<=0.5\" --over P14,P18,P23\n  anacomp optimize patchboards/er1193-fig16.yaml --input I --intensity 3.141592653589793 \\\n      --minimize 3sigma:BM --subject-to \"3sigma:Yd<=0.45\" --over a0,a1,g2 \\\n      --bounds a0=0.2:1.2,a1=0.5:2.5,g2=0:0.06 --grid 4 --csv path.csv\n\nQUANTITY is 3sigma:OUTPUT, sigma:OUTPUT or ms:OUTPUT (the mean square), in the output's\nphysical units. A constraint is QUANTITY<=LIMIT or QUANTITY>=LIMIT (repeatable). --over\nnames pots (set directly; bounds default to [0, 1]) or coefficients of the sheet (g2, a0,\na1, …: set through the forward scaling pass, like `sweep`; bounds required). The search\nstarts at the patch's values (a coefficient's value on the sheet) unless --start says.\n\nThe estimator is the Lyapunov equation unless --method says (adjoint, statistical-\nlinearization for a nonlinear patch); Monte Carlo's noise would mislead the search.\n--grid N evaluates N points per variable over the bounds and checks that the optimum is\nthe grid's best feasible point or better."
 )]
 pub struct OptimizeArgs {
     /// The patch file (YAML).
@@ -79,8 +79,10 @@ pub struct OptimizeArgs {
     pub allow_unstable: bool,
     #[command(flatten)]
     pub sheets: Sheets,
-    #[arg(long, default_value = "scaling/er1193-coefficients.yaml")]
-    pub coefficients: PathBuf,
+    /// The physical coefficients (default: the patch's `sheets: coefficients:`,
+    /// else the built-in ER-1193 sheet).
+    #[arg(long, value_name = "FILE")]
+    pub coefficients: Option<PathBuf>,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -223,7 +225,7 @@ pub fn main(a: OptimizeArgs) -> anyhow::Result<ExitCode> {
         &l,
         &over,
         &a.sheets,
-        &a.coefficients,
+        a.coefficients.as_deref(),
         "--over",
         a.variant.name(),
     )

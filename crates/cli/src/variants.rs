@@ -6,12 +6,12 @@ use std::process::ExitCode;
 use clap::Args;
 use serde::Serialize;
 
-use crate::common::InputError;
+use crate::common;
 
 /// List the named variants of a patch.
 #[derive(Args)]
 #[command(
-    after_help = "Example:\n  anacomp variants patchboards/er1193-fig16.yaml\n\nEvery command that takes a patch takes --variant NAME; `anacomp check` checks them all."
+    after_help = "Examples:\n  anacomp variants patchboards/er1193-fig16.yaml\n  anacomp variants patchboards/er1193-fig1.yaml\n\nEvery command that takes a patch takes --variant NAME; `anacomp check` checks them all."
 )]
 pub struct VariantsArgs {
     /// The patch file (YAML).
@@ -31,7 +31,7 @@ struct Row {
 }
 
 pub fn main(a: VariantsArgs) -> anyhow::Result<ExitCode> {
-    let p = anacomp_patch::load_file(&a.patch).map_err(|e| InputError(e.to_string()))?;
+    let p = common::load_patch(&a.patch, None)?;
     let rows: Vec<Row> = p
         .variant_summaries()
         .into_iter()
