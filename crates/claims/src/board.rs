@@ -79,7 +79,19 @@ pub fn term_sign(net: &Netlist, pot: &str) -> Option<f64> {
                 inputs.iter().any(|i| i.source == id)
             }
             Part::Inverter { input } => *input == id,
-            _ => false,
+            // A limiter is an inverting summer with bounds: its terms carry
+            // signs the same way.
+            Part::Limiter { inputs, .. } => inputs.iter().any(|i| i.source == id),
+            // The other elements carry no signed term of the pot.
+            Part::Pot { .. }
+            | Part::Multiplier { .. }
+            | Part::Function { .. }
+            | Part::Noise { .. }
+            | Part::Reference { .. }
+            | Part::TimeBase { .. }
+            | Part::Comparator { .. }
+            | Part::Switch { .. }
+            | Part::TrackHold { .. } => false,
         })
         .collect();
     let [t] = targets[..] else { return None };
@@ -92,7 +104,18 @@ pub fn settings_of(net: &Netlist) -> Vec<f64> {
         .iter()
         .map(|e| match e.part {
             Part::Pot { setting, .. } => setting,
-            _ => 0.0,
+            Part::Summer { .. }
+            | Part::Inverter { .. }
+            | Part::Integrator { .. }
+            | Part::Multiplier { .. }
+            | Part::Function { .. }
+            | Part::Noise { .. }
+            | Part::Reference { .. }
+            | Part::TimeBase { .. }
+            | Part::Comparator { .. }
+            | Part::Switch { .. }
+            | Part::Limiter { .. }
+            | Part::TrackHold { .. } => 0.0,
         })
         .collect()
 }
@@ -335,7 +358,18 @@ impl LinearBoard {
                 }
                 Part::Noise { .. } if noise.replace(i).is_some() => return Ok(None),
                 Part::Reference { .. } | Part::TimeBase { .. } => return Ok(None),
-                _ => {}
+                // Algebraic elements: ordered below, where a nonlinear one
+                // sends the board to the compiler.
+                Part::Noise { .. }
+                | Part::Summer { .. }
+                | Part::Inverter { .. }
+                | Part::Pot { .. }
+                | Part::Multiplier { .. }
+                | Part::Function { .. }
+                | Part::Comparator { .. }
+                | Part::Switch { .. }
+                | Part::Limiter { .. }
+                | Part::TrackHold { .. } => {}
             }
         }
         let Some(noise) = noise else { return Ok(None) };
@@ -392,7 +426,18 @@ impl LinearBoard {
                     }
                     Part::Inverter { input } => add(*input, -1.0),
                     Part::Pot { input, .. } => add(*input, settings[i]),
-                    _ => return Ok(None),
+                    // Not a linear algebraic element (states, the noise and
+                    // sources were taken above): the compiler's path.
+                    Part::Integrator { .. }
+                    | Part::Noise { .. }
+                    | Part::Reference { .. }
+                    | Part::TimeBase { .. }
+                    | Part::Multiplier { .. }
+                    | Part::Function { .. }
+                    | Part::Comparator { .. }
+                    | Part::Switch { .. }
+                    | Part::Limiter { .. }
+                    | Part::TrackHold { .. } => return Ok(None),
                 }
             }
             rows.set_column(i, &acc);

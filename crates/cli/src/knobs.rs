@@ -142,10 +142,12 @@ impl Knobs {
             .iter()
             .zip(&self.names)
             .map(|(k, name)| match k {
-                Knob::Pot(i) => match net.elements[*i].part {
-                    Part::Pot { setting, .. } => setting,
-                    _ => unreachable!("resolved as a pot"),
-                },
+                Knob::Pot(i) => {
+                    let Part::Pot { setting, .. } = net.elements[*i].part else {
+                        unreachable!("resolved as a pot")
+                    };
+                    setting
+                }
                 Knob::Coefficient => self
                     .forward
                     .as_ref()
