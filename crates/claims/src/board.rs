@@ -6,7 +6,7 @@
 
 use std::collections::HashMap;
 
-use anacomp_netlist::{ElementId, Netlist, Part};
+use anacomp_netlist::{ElementId, Linearity, Netlist, Part};
 use anacomp_program::{Program, StateKind};
 use nalgebra::{DMatrix, DVector};
 
@@ -192,13 +192,17 @@ impl LinearBoard {
         Ok(())
     }
 
-    /// Elements downstream of a multiplier or function generator (cut off).
+    /// Elements downstream of a nonlinear element — a multiplier, function
+    /// generator or one of the switching family (cut off).
     fn tainted(net: &Netlist) -> Vec<bool> {
         let n = net.elements.len();
         let mut tainted: Vec<bool> = net
             .elements
             .iter()
-            .map(|e| matches!(e.part, Part::Multiplier { .. } | Part::Function { .. }))
+            .map(|e| match e.kind().linearity() {
+                Linearity::Product | Linearity::Nonlinear => true,
+                Linearity::Linear | Linearity::Source => false,
+            })
             .collect();
         // To a fixed point: taint crosses integrators and loops alike.
         let mut changed = true;
