@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anacomp_netlist::Netlist;
-use anacomp_recorder::Outputs;
+use anacomp_recorder::{Outputs, TraceFormat};
 use anacomp_run::{Record, Recording, Run, RunOptions, Solver, SolverArgs, SolverKind, StopReason};
 use anyhow::Context;
 use clap::Args;
@@ -65,7 +65,7 @@ pub struct RunArgs {
     pub signals: Vec<String>,
     /// The traces file: traces.csv, traces.json (column arrays with units) or
     /// traces.npz (NumPy, one f64 array per column).
-    #[arg(long, value_enum, default_value = "csv")]
+    #[arg(long, default_value = "csv", value_parser = format_parser())]
     pub format: TraceFormat,
     /// CSV only: name each column with its units, `BM [N*m]`, `t [s]`.
     #[arg(long)]
@@ -75,71 +75,11 @@ pub struct RunArgs {
     pub xy: Vec<String>,
 }
 
-/// `--format`.
-#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
-pub enum TraceFormat {
-    Csv,
-    Json,
-    Npz,
-}
-
-impl TraceFormat {
-    fn ext(self) -> &'static str {
-        match self {
-            TraceFormat::Csv => "csv",
-            TraceFormat::Json => "json",
-            TraceFormat::Npz => "npz",
-        }
-    }
-}
-
-/// The recording's traces in `format`: `t` (problem seconds), then its columns.
-fn trace_bytes(rec: &Recording, format: TraceFormat, units: bool) -> anyhow::Result<Vec<u8>> {
-    let named: Vec<(String, &[f64])> = rec
-        .columns
-        .iter()
-        .map(|c| {
-            let name = if units {
-                format!("{} [{}]", c.label, c.units)
-            } else {
-                c.label.clone()
-            };
-            (name, c.values.as_slice())
-        })
-        .collect();
-    let columns: Vec<(&str, &[f64])> = named.iter().map(|(n, v)| (n.as_str(), *v)).collect();
-    Ok(match format {
-        TraceFormat::Csv => {
-            anacomp_recorder::csv_string(if units { "t [s]" } else { "t" }, &rec.time, &columns)?
-                .into_bytes()
-        }
-        TraceFormat::Npz => {
-            let mut all = vec![("t", rec.time.as_slice())];
-            all.extend(columns.iter().copied());
-            anacomp_recorder::npz_bytes(&all)?
-        }
-        TraceFormat::Json => {
-            let mut cols = serde_json::Map::new();
-            let mut unit = serde_json::Map::new();
-            cols.insert("t".into(), serde_json::json!(rec.time));
-            unit.insert("t".into(), serde_json::json!("s"));
-            for c in &rec.columns {
-                cols.insert(c.label.clone(), serde_json::json!(c.values));
-                unit.insert(c.label.clone(), serde_json::json!(c.units));
-            }
-            let order: Vec<&str> = std::iter::once("t")
-                .chain(rec.columns.iter().map(|c| c.label.as_str()))
-                .collect();
-            let mut v = serde_json::to_vec(&serde_json::json!({
-                "title": rec.title,
-                "order": order,
-                "units": unit,
-                "columns": cols,
-            }))?;
-            v.push(b'\n');
-            v
-        }
-    })
+/// `--format`'s values, from the recorder's list of formats.
+fn format_parser() -> impl clap::builder::TypedValueParser<Value = TraceFormat> {
+    use clap::builder::TypedValueParser;
+    clap::builder::PossibleValuesParser::new(TraceFormat::ALL.map(TraceFormat::name))
+        .try_map(|s| s.parse::<TraceFormat>())
 }
 
 /// `--signals`: the recorder as asked, in order: a channel by its label or
@@ -227,10 +167,10 @@ pub fn main(a: RunArgs) -> anyhow::Result<ExitCode> {
         )
         .into());
     }
-    if a.units_in_header && a.format != TraceFormat::Csv {
+    if a.units_in_header && !a.format.units_in_header_applies() {
         return Err(InputError(format!(
             "error: --units-in-header is for the CSV; the {} traces carry their units already",
-            a.format.ext()
+            a.format
         ))
         .into());
     }
@@ -285,7 +225,7 @@ pub fn main(a: RunArgs) -> anyhow::Result<ExitCode> {
     })?;
 
     let rec = Recording::of_run(net, &run);
-    let traces = trace_bytes(&rec, a.format, a.units_in_header)?;
+    let traces = a.format.bytes(&rec, a.units_in_header)?;
     if to_stdout {
         use std::io::Write;
         std::io::stdout().write_all(&traces)?;
@@ -310,7 +250,7 @@ pub fn main(a: RunArgs) -> anyhow::Result<ExitCode> {
     }
     std::fs::create_dir_all(&a.out)
         .with_context(|| format!("cannot create output directory {}", a.out.display()))?;
-    let file = a.out.join(format!("traces.{}", a.format.ext()));
+    let file = a.out.join(format!("traces.{}", a.format.name()));
     anacomp_recorder::write_atomic(&file, &traces)?;
     let png = a.out.join("traces.png");
     let png = (!a.no_png).then_some(png.as_path());

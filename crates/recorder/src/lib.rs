@@ -18,7 +18,7 @@ mod csv;
 mod draw;
 mod error;
 mod font;
-mod npz;
+mod format;
 mod recording;
 mod scale;
 mod strip;
@@ -28,7 +28,8 @@ pub use atomic::write_atomic;
 pub use csv::{csv_string, table_string, write_csv, write_table, Cell};
 pub use draw::encode_png;
 pub use error::RecorderError;
-pub use npz::{npy_f64, npz_bytes, write_npz, zip_stored};
+pub use format::npz::{npy_f64, npz_bytes, write_npz, zip_stored};
+pub use format::TraceFormat;
 pub use recording::{write_recording, write_sheet, write_sheets, Outputs};
 pub use strip::{
     render_strip_chart_rgb, write_strip_chart, Channel, StripChart, LANE_HEIGHT, STRIP_WIDTH,
