@@ -738,3 +738,56 @@ fn run_draws_an_xy_plot_asked_for_on_the_command_line() {
         text(&o)
     );
 }
+
+/// Issue 13, item 9: `time_scale` written by hand without the gains is
+/// warned about (the golden case tests/bad-input/time-scale-without-gains);
+/// the same time scale made by `anacomp scale time` is not, and neither is
+/// any shipped patch.
+#[test]
+fn a_time_scale_made_by_scale_time_passes_where_one_written_by_hand_warns() {
+    let dir = tempfile::tempdir().unwrap();
+    let slow = dir.path().join("slow.yaml");
+    let slow_s = slow.to_str().unwrap();
+    let o = anacomp(&[
+        "scale",
+        "time",
+        "patchboards/damped-oscillator.yaml",
+        "--factor",
+        "10",
+        "-o",
+        slow_s,
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let o = anacomp(&["check", slow_s]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(!text(&o).contains("time-scale-mismatch"), "{}", text(&o));
+    let hand = std::fs::read_to_string(root().join("patchboards/damped-oscillator.yaml"))
+        .unwrap()
+        .replace(
+            "run:\n  method: rk4\n",
+            "run:\n  method: rk4\n  time_scale: 10\n",
+        );
+    let hand_path = dir.path().join("hand.yaml");
+    std::fs::write(&hand_path, hand).unwrap();
+    let o = anacomp(&["check", hand_path.to_str().unwrap()]);
+    assert!(o.status.success(), "a warning, not an error: {}", text(&o));
+    assert!(
+        text(&o).contains("warning[time-scale-mismatch]"),
+        "{}",
+        text(&o)
+    );
+    for p in std::fs::read_dir(root().join("patchboards")).unwrap() {
+        let p = p.unwrap().path();
+        if p.extension().is_some_and(|e| e == "yaml") {
+            let o = anacomp(&["check", p.to_str().unwrap()]);
+            let t = text(&o);
+            for code in [
+                "time-scale-mismatch",
+                "table-beyond-range",
+                "raw-noise-overload",
+            ] {
+                assert!(!t.contains(code), "{}: {t}", p.display());
+            }
+        }
+    }
+}

@@ -9,6 +9,7 @@
 
 mod cone;
 mod kind;
+mod lint;
 mod loops;
 mod model;
 mod settings;

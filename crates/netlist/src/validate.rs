@@ -132,6 +132,7 @@ impl<'p> Validator<'p> {
         self.report_loops(&loops);
         if !self.has_errors() {
             self.warn_unused_outputs();
+            self.lint(&run);
         }
         self.finish(run, loops)
     }
@@ -946,6 +947,16 @@ impl<'p> Validator<'p> {
             };
             self.diags.push(d);
         }
+    }
+
+    /// The silent mistakes of a patch that validates (crate::lint).
+    fn lint(&mut self, run: &RunConfig) {
+        let machine = self
+            .machine
+            .as_ref()
+            .expect("no errors means the machine resolved");
+        let found = crate::lint::warnings(self.patch, &self.elements, run, machine);
+        self.diags.extend(found);
     }
 
     /// Unused outputs: a warning, as a forgotten wire is the commonest
