@@ -68,6 +68,7 @@ fn req(input: &str, output: &str, t2: f64) -> Request {
         output: output.into(),
         t2,
         mean_square: false,
+        step_response: false,
     }
 }
 

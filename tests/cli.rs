@@ -791,3 +791,73 @@ fn a_time_scale_made_by_scale_time_passes_where_one_written_by_hand_warns() {
         }
     }
 }
+
+/// docs/recipes.md: the step response and the direct check from the
+/// adjoint command. The direct runs (one per t1) must give the adjoint's W
+/// at t̄ = t2 − t1 to 1e-8 of W's scale (the adjoint's 1 ms samples are
+/// interpolated); the step channel's last value is ∫W, checked against the
+/// trapezoid rule over the recorded W at 10 ms (to 1e-3 of its scale).
+#[test]
+fn adjoint_gives_the_step_response_and_checks_w_against_direct_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let adj = dir.path().join("w.yaml");
+    let o = anacomp(&[
+        "adjoint",
+        "patchboards/er1193-fig16.yaml",
+        "--input",
+        "I",
+        "--observe",
+        "BM",
+        "--t2",
+        "5",
+        "--step-response",
+        "--direct",
+        "0,2.5,4.5",
+        "-o",
+        adj.to_str().unwrap(),
+    ]);
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    let rows: Vec<Vec<f64>> = t
+        .lines()
+        .skip_while(|l| !l.contains("W direct"))
+        .skip(1)
+        .map(|l| l.split_whitespace().map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 3, "{t}");
+    let scale = rows.iter().map(|r| r[2].abs()).fold(0.0, f64::max);
+    for r in &rows {
+        assert!(
+            (r[2] - r[3]).abs() <= 1e-8 * scale,
+            "t1 = {}: {r:?} (tol 1e-8 × {scale})",
+            r[0]
+        );
+    }
+    let out = dir.path().join("out");
+    let o = anacomp(&[
+        "run",
+        adj.to_str().unwrap(),
+        "--signals",
+        "W BM,step BM",
+        "--no-png",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let csv = std::fs::read_to_string(out.join("traces.csv")).unwrap();
+    let data: Vec<Vec<f64>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    let trapezoid: f64 = data
+        .windows(2)
+        .map(|p| 0.5 * (p[0][1] + p[1][1]) * (p[1][0] - p[0][0]))
+        .sum();
+    let step = data.last().unwrap()[2];
+    let scale = data.iter().map(|r| r[2].abs()).fold(0.0, f64::max);
+    assert!(
+        (step - trapezoid).abs() <= 1e-3 * scale,
+        "∫W {step} vs trapezoid {trapezoid} (tol 1e-3 × {scale})"
+    );
+}

@@ -325,6 +325,7 @@ fn weighting(net: &Netlist, output: &str, t2: f64) -> Vec<(f64, f64)> {
             output: output.into(),
             t2,
             mean_square: false,
+            step_response: false,
         },
         None,
     )

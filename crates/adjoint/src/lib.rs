@@ -43,6 +43,9 @@ pub struct Request {
     pub t2: f64,
     /// Also square and integrate the weighting function (eq. 12).
     pub mean_square: bool,
+    /// Also integrate the weighting function: ∫₀^t̄ W is the response at t₂
+    /// to a unit step applied at the input from t₂ − t̄ on.
+    pub step_response: bool,
 }
 
 /// The generated patch and what a user needs to read it.
@@ -53,6 +56,8 @@ pub struct Adjoint {
     pub w_id: String,
     /// Id of the mean-square integrator, with `mean_square`.
     pub ms_id: Option<String>,
+    /// Id of the integrator of W, with `step_response`.
+    pub step_id: Option<String>,
     /// Physical weighting function per machine unit of `w_id`.
     pub w_per_mu: f64,
     /// Physical mean square per machine unit of `ms_id`.

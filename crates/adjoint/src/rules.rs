@@ -852,6 +852,13 @@ impl<'a> Builder<'a> {
             channels.push(channel);
             ms_id = Some(ms);
         }
+        let mut step_id = None;
+        if self.req.step_response {
+            let (step, specs, channel) = self.step_response(&y.name, &y_units, w_per_mu);
+            extra.extend(specs);
+            channels.push(channel);
+            step_id = Some(step);
+        }
         let mut elements = std::mem::take(&mut self.coef_specs);
         elements.extend(self.amp_specs.into_iter().map(|a| {
             let mut spec = a.spec;
@@ -886,6 +893,7 @@ impl<'a> Builder<'a> {
             file,
             w_id,
             ms_id,
+            step_id,
             w_per_mu,
             ms_per_mu,
             impulse_scale: self.impulse_scale,
@@ -956,6 +964,58 @@ impl<'a> Builder<'a> {
             per_division: None,
         });
         (ms, specs, channel)
+    }
+}
+
+impl Builder<'_> {
+    /// The step response ∫₀^t̄ W dt̄: Y(t₂) for a unit step at the input from
+    /// t₂ − t̄ on (for a time-invariant patch, the step response at time t̄;
+    /// for a homing loop run in time-to-go, the miss against flight time).
+    /// An inverter and an integrator after W, and a channel for it.
+    fn step_response(
+        &mut self,
+        y_name: &str,
+        y_units: &str,
+        w_per_mu: f64,
+    ) -> (String, Vec<Sp<ElementSpec>>, Sp<ChannelSpec>) {
+        let w_id = self.w_id.clone();
+        let neg = self.fresh(format!("{w_id}n"));
+        let step = self.fresh("STEP*".to_string());
+        let specs = vec![
+            Sp::new(ElementSpec {
+                id: Sp::new(neg.clone()),
+                kind: Sp::new(ElementKind::Inverter.name().into()),
+                inputs: Some(Sp::new(vec![Sp::new(InputSpec::new(w_id, 1.0))])),
+                note: Some("step response: −W, so the integrator's inversion gives +∫W".into()),
+                ..ElementSpec::default()
+            }),
+            Sp::new(ElementSpec {
+                id: Sp::new(step.clone()),
+                kind: Sp::new(ElementKind::Integrator.name().into()),
+                inputs: Some(Sp::new(vec![Sp::new(InputSpec::new(neg, 1.0))])),
+                ic: Some(Sp::new(0.0)),
+                variable: Some(format!("step_{y_name}")),
+                max: Some(Sp::new(w_per_mu)),
+                units: Some(if y_units.is_empty() {
+                    "MU per unit step".into()
+                } else {
+                    format!("{y_units} per unit step")
+                }),
+                definition: Some(format!("{y_name}(t2) for a unit step from t2 − t̄: ∫ W dt̄")),
+                note: Some(
+                    "step response in one run: the integral of the weighting function".into(),
+                ),
+                ..ElementSpec::default()
+            }),
+        ];
+        let channel = Sp::new(ChannelSpec {
+            signal: Sp::new(step.clone()),
+            label: Some(format!("step {y_name}")),
+            units: None,
+            max: Some(Sp::new(w_per_mu)),
+            per_division: None,
+        });
+        (step, specs, channel)
     }
 }
 

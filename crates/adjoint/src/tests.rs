@@ -35,6 +35,7 @@ fn adjoint_w(net: &Netlist, input: &str, output: &str, t2: f64) -> (Vec<f64>, Ve
             output: output.into(),
             t2,
             mean_square: false,
+            step_response: false,
         },
     )
     .unwrap();
@@ -132,6 +133,7 @@ fn first_order_system_has_the_analytic_weighting_function() {
             output: "X".into(),
             t2: 4.0,
             mean_square: false,
+            step_response: false,
         },
     )
     .unwrap();
@@ -154,6 +156,57 @@ fn first_order_system_has_the_analytic_weighting_function() {
         (d - (-0.8 * (-0.5f64 * 2.5).exp())).abs() < 1e-9,
         "direct {d}"
     );
+}
+
+#[test]
+fn the_step_response_is_the_integral_of_w_in_the_same_run() {
+    // x' = −0.5·x − 0.8·u: a unit step at u from t2 − t̄ on gives
+    // x(t2) = −1.6·(1 − e^{−0.5 t̄}).
+    let text = format!(
+        "{HEAD}elements:\n  - {{id: U, kind: noise, intensity: 0, seed: 1}}\n  - {{id: X, kind: integrator, inputs: [{{from: PA}}, {{from: PB}}]}}\n  - {{id: PA, kind: pot, setting: 0.5, input: X}}\n  - {{id: PB, kind: pot, setting: 0.8, input: U}}\nrecorder:\n  channels: [{{signal: X}}]\n"
+    );
+    let net = net_of(&text);
+    let adj = adjoint(
+        &net,
+        &Request {
+            input: "U".into(),
+            output: "X".into(),
+            t2: 4.0,
+            mean_square: true,
+            step_response: true,
+        },
+    )
+    .unwrap();
+    let step = adj.step_id.clone().expect("a step-response integrator");
+    let an = reload(&adj.file);
+    let prog = Program::compile(&an).unwrap();
+    let slot = an.find(&step).unwrap().0;
+    let r = run(
+        &an,
+        &prog,
+        &RunOptions {
+            solver: Some(tight()),
+            record: Record::Slots(vec![slot]),
+            ..RunOptions::default()
+        },
+    )
+    .unwrap();
+    let per_mu = an
+        .element(an.find(&step).unwrap())
+        .scale
+        .as_ref()
+        .unwrap()
+        .max;
+    assert_eq!(per_mu, adj.w_per_mu);
+    for (tb, v) in r.time.iter().zip(&r.traces[0]) {
+        let want = -1.6 * (1.0 - (-0.5 * tb).exp());
+        assert!(
+            (v * per_mu - want).abs() < 1e-9,
+            "t̄ = {tb}: {} vs {want} (tol 1e-9)",
+            v * per_mu
+        );
+    }
+    assert!(an.channels.iter().any(|c| c.label == "step X"));
 }
 
 /// A second-order system with an algebraic output and time-varying
@@ -189,6 +242,7 @@ fn time_varying_adjoint_equals_direct_runs_at_many_impulse_times() {
             output: "Y".into(),
             t2,
             mean_square: false,
+            step_response: false,
         },
     )
     .unwrap();
@@ -305,7 +359,7 @@ proptest! {
     fn adjoint_state_matrix_is_the_transpose(text in random_linear()) {
         let net = net_of(&text);
         let out = text.lines().last().unwrap().trim_start_matches("# output ").to_string();
-        let adj = match adjoint(&net, &Request { input: "U".into(), output: out.clone(), t2: 1.0, mean_square: false }) {
+        let adj = match adjoint(&net, &Request { input: "U".into(), output: out.clone(), t2: 1.0, mean_square: false, step_response: false }) {
             Ok(a) => a,
             // The output may not depend on the input in a random patch.
             Err(crate::AdjointError::Unreachable { .. }) => return Ok(()),
@@ -337,6 +391,7 @@ fn refuses_what_has_no_adjoint() {
             output: "X".into(),
             t2: 1.0,
             mean_square: false,
+            step_response: false,
         },
     )
     .unwrap_err();
@@ -354,6 +409,7 @@ fn refuses_what_has_no_adjoint() {
             output: "X".into(),
             t2: 1.0,
             mean_square: false,
+            step_response: false,
         },
     )
     .unwrap_err();
@@ -378,6 +434,7 @@ fn refuses_what_has_no_adjoint() {
             output: "Z".into(),
             t2: 2.0,
             mean_square: false,
+            step_response: false,
         },
     )
     .unwrap();

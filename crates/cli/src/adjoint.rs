@@ -13,7 +13,7 @@ use crate::scale::write_patch;
 /// Build the modified adjoint patch by the report's six reversal rules.
 #[derive(Args)]
 #[command(
-    after_help = "Examples:\n  anacomp adjoint patchboards/er1193-fig1.yaml --input Vw_n --observe BM --t2 10 -o fig2.yaml\n  anacomp adjoint patchboards/er1193-fig16.yaml --input I --observe BM --mean-square -o fig16-bm.yaml\n  anacomp run fig2.yaml                  # its W channel is W(t2, t2 − t̄) against t̄\n\nThe generated patch is an ordinary patch: it loads, runs, prints its pots and can be fed to\nevery command. Every element records the original element and the rule that produced it."
+    after_help = "Examples:\n  anacomp adjoint patchboards/er1193-fig1.yaml --input Vw_n --observe BM --t2 10 -o fig2.yaml\n  anacomp adjoint patchboards/er1193-fig16.yaml --input I --observe BM --mean-square -o fig16-bm.yaml\n  anacomp adjoint patchboards/er1193-fig16.yaml --input I --observe BM --step-response -o fig16-step.yaml\n  anacomp adjoint patchboards/er1193-fig16.yaml --input I --observe BM --t2 5 --direct 0,2.5,4.5 -o fig16-w.yaml\n  anacomp run fig2.yaml                  # its W channel is W(t2, t2 − t̄) against t̄\n\nThe generated patch is an ordinary patch: it loads, runs, prints its pots and can be fed to\nevery command. Every element records the original element and the rule that produced it."
 )]
 pub struct AdjointArgs {
     /// The patch file (YAML).
@@ -32,6 +32,12 @@ pub struct AdjointArgs {
     /// Also square and integrate W, so one run gives the mean square at t2 (eq. 12).
     #[arg(long)]
     pub mean_square: bool,
+    /// Also integrate W, so one run gives the step response: ∫₀^t̄ W is the output at t2 for a unit step at the input from t2 − t̄ on (docs/recipes.md).
+    #[arg(long)]
+    pub step_response: bool,
+    /// Check W against direct runs of the original patch: for each t1 (problem seconds, comma-separated), a unit impulse at the input at t1 and a run to t2, no patch per t1 (docs/recipes.md).
+    #[arg(long, value_name = "T1,…", value_delimiter = ',')]
+    pub direct: Vec<f64>,
     /// Keep the original amplitudes (no trial run and rescaling).
     #[arg(long)]
     pub raw: bool,
@@ -52,16 +58,18 @@ pub fn main(a: AdjointArgs) -> anyhow::Result<ExitCode> {
         output: a.output.clone(),
         t2,
         mean_square: a.mean_square,
+        step_response: a.step_response,
     };
     let bad = |e: String| anyhow::Error::from(InputError(format!("error: {e}")));
+    let stats_err = |e| match e {
+        anacomp_stats::StatsError::Adjoint(e) => bad(e.to_string()),
+        other => crate::stats::stats_error(other),
+    };
     let (file, adj, w_per_mu, peaks) = if a.raw {
         let adj = anacomp_adjoint::adjoint(net, &req).map_err(|e| bad(e.to_string()))?;
         (adj.file.clone(), adj.clone(), adj.w_per_mu, Vec::new())
     } else {
-        let sa = anacomp_stats::scaled_adjoint(net, &req, None).map_err(|e| match e {
-            anacomp_stats::StatsError::Adjoint(e) => bad(e.to_string()),
-            other => crate::stats::stats_error(other),
-        })?;
+        let sa = anacomp_stats::scaled_adjoint(net, &req, None).map_err(stats_err)?;
         (sa.file, sa.adjoint, sa.w_per_mu, sa.peaks)
     };
     write_patch(&file, &a.out)?;
@@ -82,6 +90,9 @@ pub fn main(a: AdjointArgs) -> anyhow::Result<ExitCode> {
     if let Some(ms) = &adj.ms_id {
         writeln!(w, "  mean square ∫W² dt̄ on {ms}")?;
     }
+    if let Some(step) = &adj.step_id {
+        writeln!(w, "  step response ∫W dt̄ on {step}")?;
+    }
     writeln!(w, "  rule 5 impulse ×{} (as ICs):", adj.impulse_scale)?;
     for (id, ic) in adj.ics.iter().filter(|x| x.1 != 0.0) {
         writeln!(w, "    {id:<12} IC {ic:+.6}")?;
@@ -93,5 +104,57 @@ pub fn main(a: AdjointArgs) -> anyhow::Result<ExitCode> {
         let worst = peaks.iter().fold(0.0f64, |m, p| m.max(p.1));
         writeln!(w, "  rescaled from a trial run: {} amplifiers, largest peak {:.1} % of reference, no overload", peaks.len(), 100.0 * worst)?;
     }
+    if !a.direct.is_empty() {
+        direct_check(net, &req, &a.direct, &mut w).map_err(stats_err)?;
+    }
     Ok(ExitCode::SUCCESS)
+}
+
+/// `--direct`: W(t2, t1) from one adjoint run, read at t̄ = t2 − t1, beside
+/// one direct run of the original patch per t1.
+fn direct_check(
+    net: &anacomp_netlist::Netlist,
+    req: &Request,
+    t1s: &[f64],
+    w: &mut impl std::io::Write,
+) -> Result<(), anacomp_stats::StatsError> {
+    // Tight enough that the difference is the interpolation of the adjoint's
+    // 1 ms samples (second order: ≈ 1e-7 of W's scale), not the solvers'.
+    let solver = anacomp_run::Solver::dopri5(1e-10, 1e-12)?;
+    let sa = anacomp_stats::scaled_adjoint(net, req, Some(solver))?;
+    let wf = anacomp_stats::weighting_function(&sa, Some(solver), Some(1e-3))?;
+    let at = |tbar: f64| {
+        let k = wf
+            .tbar
+            .partition_point(|&t| t < tbar)
+            .clamp(1, wf.tbar.len() - 1);
+        let (t0, t1) = (wf.tbar[k - 1], wf.tbar[k]);
+        let f = if t1 > t0 {
+            (tbar - t0) / (t1 - t0)
+        } else {
+            0.0
+        };
+        wf.w[k - 1] + f * (wf.w[k] - wf.w[k - 1])
+    };
+    let _ = writeln!(
+        w,
+        "  direct check: a unit impulse at {} at t1, the patch run to t2 = {} s",
+        req.input, req.t2
+    );
+    let _ = writeln!(
+        w,
+        "    {:>10}  {:>10}  {:>14}  {:>14}  {:>10}",
+        "t1 (s)", "t̄ (s)", "W direct", "W adjoint", "difference"
+    );
+    for &t1 in t1s {
+        let d = anacomp_stats::direct_weighting(net, &req.input, &req.output, t1, req.t2, solver)?;
+        let adj = at(req.t2 - t1);
+        let _ = writeln!(
+            w,
+            "    {t1:>10.4}  {:>10.4}  {d:>14.6e}  {adj:>14.6e}  {:>10.2e}",
+            req.t2 - t1,
+            (d - adj).abs()
+        );
+    }
+    Ok(())
 }

@@ -246,6 +246,7 @@ mod tests {
             output: "X".into(),
             t2: 6.0,
             mean_square: true,
+            step_response: false,
         };
         let tight = Some(Solver::dopri5(1e-11, 1e-13).unwrap());
         let sa = scaled_adjoint(&net, &req, tight).unwrap();

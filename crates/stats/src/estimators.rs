@@ -455,6 +455,7 @@ fn adjoint_mean_square(
         output: output.to_string(),
         t2: req.t2,
         mean_square: true,
+        step_response: false,
     };
     let sa = scaled_adjoint(net, &ar, Some(Solver::rk4(step)?))?;
     if sa.adjoint.direct.abs() > 1e-12 {

@@ -15,6 +15,7 @@
 
 mod adjoint_run;
 mod axis;
+mod direct;
 mod estimators;
 mod exact;
 mod linear;
@@ -25,6 +26,7 @@ pub use adjoint_run::{
     scaled_adjoint, weighting_function, ScaledAdjoint, StatsError, WeightingFunction,
 };
 pub use axis::{grid, grid_size, parse_axes, parse_vary, Axis, MAX_AXIS_VALUES};
+pub use direct::direct_weighting;
 pub use estimators::{
     adjoint_output_stats, adjoint_output_stats_fine, check_budget, monte_carlo_partial,
     monte_carlo_sums, monte_carlo_sums_at, output_stats, output_stats_along,
