@@ -88,6 +88,13 @@ impl Program {
             v[s as usize] = y[k];
         }
         for op in &self.tape {
+            // The linear combination is most of every tape: one compare
+            // ahead of the dispatch over the rarer ops keeps its cost what it
+            // was before the switching ops joined the match.
+            if let Op::Lin { out, start, end } = *op {
+                v[out as usize] = lin(&self.terms[start as usize..end as usize], v);
+                continue;
+            }
             match *op {
                 Op::Loop { index } => {
                     self.solve_loop(&self.loops[index as usize], v, &mut ws.scratch)?

@@ -131,13 +131,27 @@ impl Watch {
     #[inline]
     pub fn check_slots(&mut self, v: &[f64], t0: f64, t: f64) -> bool {
         let mut latched = false;
-        for i in 0..self.slots.len() {
-            let x = v[self.slots[i] as usize];
-            if past(x, self.zpeak[i]) {
+        let n = self.slots.len();
+        let mut i = 0;
+        while i < n {
+            // The common case, a value within its peak, only moves `prev`:
+            // scanned over zipped slices (no bounds checks but the value's)
+            // up to the next output past its peak.
+            let within = self.slots[i..]
+                .iter()
+                .zip(&self.zpeak[i..n])
+                .zip(&mut self.prev[i..n])
+                .take_while(|((&s, &z), _)| !past(v[s as usize], z))
+                .map(|((&s, _), p)| *p = v[s as usize])
+                .count();
+            i += within;
+            if i < n {
+                let x = v[self.slots[i] as usize];
                 self.observe_one(i, x, self.prev[i], t0, t, false, &mut latched);
                 self.zpeak[i] = self.peak[i];
+                self.prev[i] = x;
+                i += 1;
             }
-            self.prev[i] = x;
         }
         latched
     }
