@@ -19,6 +19,7 @@ mod draw;
 mod error;
 mod font;
 mod npz;
+mod number;
 mod recording;
 mod scale;
 mod strip;
@@ -29,6 +30,7 @@ pub use csv::{csv_string, table_string, write_csv, write_table, Cell};
 pub use draw::encode_png;
 pub use error::RecorderError;
 pub use npz::{npy_f64, npz_bytes, write_npz, zip_stored};
+pub use number::{eng, Align, Table, ENG_DIGITS, ENG_WIDTH};
 pub use recording::{write_recording, write_sheet, write_sheets, Outputs};
 pub use strip::{
     render_strip_chart_rgb, write_strip_chart, Channel, StripChart, LANE_HEIGHT, STRIP_WIDTH,

@@ -56,26 +56,10 @@ pub(crate) fn ticks(lo: f64, hi: f64, step: f64) -> Vec<f64> {
         .collect()
 }
 
-/// Up to four significant digits, trailing zeros trimmed, exponent form for
-/// very large or small magnitudes: "0.5", "12.5", "2.5e6", "-3e-4".
+/// A label for a value with no grid step to follow: the tables' one
+/// format, [`crate::eng`] ("0.5", "12.5", "2.5e6", "-300e-6").
 pub(crate) fn fmt_num(v: f64) -> String {
-    if v == 0.0 {
-        return "0".into();
-    }
-    if !v.is_finite() {
-        return format!("{v}");
-    }
-    let a = v.abs();
-    if (1e-3..1e5).contains(&a) {
-        let decimals = (3 - a.log10().floor() as i32).max(0) as usize;
-        trim_zeros(format!("{v:.decimals$}"))
-    } else {
-        let s = format!("{v:.3e}");
-        match s.split_once('e') {
-            Some((mant, exp)) => format!("{}e{exp}", trim_zeros(mant.to_string())),
-            None => s,
-        }
-    }
+    crate::eng(v)
 }
 
 /// Tick label for a value on an axis whose step is `step`: enough decimals to
@@ -96,14 +80,6 @@ pub(crate) fn fmt_tick(v: f64, step: f64) -> String {
         })
         .unwrap_or(10) as usize;
     format!("{v:.decimals$}")
-}
-
-fn trim_zeros(s: String) -> String {
-    if s.contains('.') {
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
-    } else {
-        s
-    }
 }
 
 #[cfg(test)]
@@ -133,7 +109,7 @@ mod tests {
         assert_eq!(fmt_num(0.5), "0.5");
         assert_eq!(fmt_num(12.5), "12.5");
         assert_eq!(fmt_num(2.5e6), "2.5e6");
-        assert_eq!(fmt_num(-3e-4), "-3e-4");
+        assert_eq!(fmt_num(-3e-4), "-300e-6");
         assert_eq!(fmt_num(100.0), "100");
         assert_eq!(fmt_tick(20.0, 5.0), "20");
         assert_eq!(fmt_tick(1.25, 0.25), "1.25");
