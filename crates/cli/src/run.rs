@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anacomp_netlist::Netlist;
-use anacomp_recorder::Outputs;
+use anacomp_recorder::{eng, Align, Outputs, Table};
 use anacomp_run::{Record, Recording, Run, RunOptions, Solver, SolverArgs, SolverKind, StopReason};
 use anyhow::Context;
 use clap::Args;
@@ -481,26 +481,31 @@ fn print_summary(
             net.machine.overload,
             net.machine.overload * net.machine.reference_volts
         );
-        println!(
-            "  {:<10} {:>14} {:>10}",
-            "element", "first at (s)", "peak (MU)"
-        );
+        let mut t = Table::new(&[
+            ("element", Align::Left),
+            ("first at (s)", Align::Right),
+            ("peak (MU)", Align::Right),
+        ])
+        .indent(2);
         for o in &run.overloads {
-            println!(
-                "  {:<10} {:>14.6} {:>10.4}",
-                o.element, o.first_time, o.peak
-            );
+            t.row([o.element.to_string(), eng(o.first_time), eng(o.peak)]);
         }
+        print!("{t}");
     }
     println!();
     println!(
         "amplifier peaks (machine units; 1 MU = {} V):",
         net.machine.reference_volts
     );
-    println!(
-        "  {:<10} {:<11} {:>10} {:>7} {:>10}  represents",
-        "element", "kind", "peak (MU)", "% ref", "at (s)"
-    );
+    let mut t = Table::new(&[
+        ("element", Align::Left),
+        ("kind", Align::Left),
+        ("peak (MU)", Align::Right),
+        ("% ref", Align::Right),
+        ("at (s)", Align::Right),
+        ("represents", Align::Left),
+    ])
+    .indent(2);
     for p in peaks {
         let flag = if p.peak > net.machine.overload {
             "  OVERLOAD"
@@ -509,16 +514,16 @@ fn print_summary(
         } else {
             ""
         };
-        println!(
-            "  {:<10} {:<11} {:>10.4} {:>6.1}% {:>10.4}  {}{flag}",
-            p.element,
-            p.kind,
-            p.peak,
-            p.percent_of_reference,
-            p.time,
-            p.definition.unwrap_or("")
-        );
+        t.row([
+            p.element.to_string(),
+            p.kind.to_string(),
+            eng(p.peak),
+            eng(p.percent_of_reference),
+            eng(p.time),
+            format!("{}{flag}", p.definition.unwrap_or("")),
+        ]);
     }
+    print!("{t}");
     println!();
     println!("wrote {}", outputs.join(", "));
 }

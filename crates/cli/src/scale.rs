@@ -5,6 +5,7 @@ use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+use anacomp_recorder::{eng, Align, Table};
 use anacomp_run::{Record, RunOptions};
 use anacomp_scaling::{
     apply_settings, forward, reverse, round_up_nice, time_scale_patch, GainRule, MaxValues,
@@ -219,16 +220,29 @@ pub fn main(a: ScaleArgs) -> anyhow::Result<ExitCode> {
                     gain: f64,
                     value: f64,
                     low: bool,
+                    /// The sheet's setting and gain, parsed; `null` when blank.
+                    printed_setting: Option<f64>,
+                    printed_gain: Option<f64>,
+                    /// Exactly as the sheet (the report's OCR) has them.
+                    setting_printed: Option<String>,
+                    gain_printed: Option<String>,
                 }
                 let rows: Vec<Row> = res
                     .settings
                     .iter()
-                    .map(|s| Row {
-                        number: s.number,
-                        setting: s.setting,
-                        gain: s.gain,
-                        value: s.value,
-                        low: s.low,
+                    .map(|s| {
+                        let pot = sheet.pot(s.number);
+                        Row {
+                            number: s.number,
+                            setting: s.setting,
+                            gain: s.gain,
+                            value: s.value,
+                            low: s.low,
+                            printed_setting: pot.and_then(|p| p.setting).map(|n| n.value),
+                            printed_gain: pot.and_then(|p| p.printed_gain()),
+                            setting_printed: pot.map(|p| p.setting_printed.clone()),
+                            gain_printed: pot.map(|p| p.gain_printed.clone()),
+                        }
                     })
                     .collect();
                 println!(
@@ -239,24 +253,38 @@ pub fn main(a: ScaleArgs) -> anyhow::Result<ExitCode> {
                     }))?
                 );
             } else {
-                println!(
-                    "{:<6} {:>9} {:>5} {:>12}  printed",
-                    "POT", "SETTING", "GAIN", "COEF×RATIO"
-                );
+                let mut t = Table::new(&[
+                    ("POT", Align::Left),
+                    ("SETTING", Align::Right),
+                    ("GAIN", Align::Right),
+                    ("COEF×RATIO", Align::Right),
+                    ("PRINTED SETTING", Align::Right),
+                    ("PRINTED GAIN", Align::Right),
+                    ("", Align::Left),
+                ]);
                 for s in &res.settings {
                     let pot = sheet.pot(s.number);
+                    // The sheet's numbers, parsed (its raw OCR text is in --json);
+                    // a setting keeps the printed decimals, which are its precision.
                     let printed = pot
-                        .map(|p| format!("{} ×{}", p.setting_printed.trim(), p.gain_printed.trim()))
-                        .unwrap_or_default();
-                    println!(
-                        "{:<6} {:>9.4} {:>5} {:>12.5}  {printed}{}",
+                        .and_then(|p| p.setting)
+                        .map(|n| format!("{:.*}", n.decimals as usize, n.value))
+                        .unwrap_or_else(|| "—".into());
+                    let gain = pot
+                        .and_then(|p| p.printed_gain())
+                        .map(eng)
+                        .unwrap_or_else(|| "—".into());
+                    t.row([
                         format!("({})", s.number),
-                        s.setting,
-                        s.gain,
-                        s.value,
-                        if s.low { "  (low setting)" } else { "" }
-                    );
+                        format!("{:.4}", s.setting),
+                        eng(s.gain),
+                        eng(s.value),
+                        printed,
+                        gain,
+                        if s.low { "(low setting)" } else { "" }.to_string(),
+                    ]);
                 }
+                print!("{t}");
                 for u in &res.unsettable {
                     println!(
                         "{:<6} CANNOT BE SET: needs gain {:.2} > {} offered",
@@ -289,10 +317,11 @@ pub fn main(a: ScaleArgs) -> anyhow::Result<ExitCode> {
                     .collect();
                 println!("{}", serde_json::to_string_pretty(&map)?);
             } else {
-                println!("{:<24} {:>14}", "COEFFICIENT", "VALUE");
+                let mut t = Table::new(&[("COEFFICIENT", Align::Left), ("VALUE", Align::Right)]);
                 for (k, v) in rev.coefficients.iter() {
-                    println!("{k:<24} {v:>14.6e}");
+                    t.row([k.to_string(), eng(v)]);
                 }
+                print!("{t}");
                 let bad: Vec<_> = rev
                     .fits
                     .iter()
@@ -399,23 +428,25 @@ pub fn main(a: ScaleArgs) -> anyhow::Result<ExitCode> {
             if json {
                 println!("{}", serde_json::to_string_pretty(&rows)?);
             } else {
-                println!(
-                    "{:<10} {:<10} {:>12} {:>8} {:>14}  units",
-                    "element", "variable", "max now", "peak", "suggested max"
-                );
+                let mut t = Table::new(&[
+                    ("element", Align::Left),
+                    ("variable", Align::Left),
+                    ("max now", Align::Right),
+                    ("peak (%)", Align::Right),
+                    ("suggested max", Align::Right),
+                    ("units", Align::Left),
+                ]);
                 for r in &rows {
-                    println!(
-                        "{:<10} {:<10} {:>12} {:>7.1}% {:>14}  {}",
-                        r.element,
-                        r.variable.as_deref().unwrap_or("—"),
-                        r.max.map(|m| format!("{m}")).unwrap_or_else(|| "—".into()),
-                        100.0 * r.peak,
-                        r.suggested_max
-                            .map(|m| format!("{m}"))
-                            .unwrap_or_else(|| "—".into()),
-                        r.units
-                    );
+                    t.row([
+                        r.element.to_string(),
+                        r.variable.as_deref().unwrap_or("—").to_string(),
+                        r.max.map(eng).unwrap_or_else(|| "—".into()),
+                        eng(100.0 * r.peak),
+                        r.suggested_max.map(eng).unwrap_or_else(|| "—".into()),
+                        r.units.to_string(),
+                    ]);
                 }
+                print!("{t}");
                 println!();
                 println!("Suggested max values put each amplifier's peak between {:.0} % and {:.0} % of reference.", 50.0 * target, 100.0 * target);
                 if !apply {

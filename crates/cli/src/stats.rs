@@ -5,6 +5,7 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+use anacomp_recorder::{eng, Align, Table};
 use anacomp_shard::Command;
 use anacomp_stats::{
     monte_carlo_sums, output_stats, output_stats_along, Estimator, OutputStats, StatsRequest,
@@ -301,12 +302,24 @@ pub fn main(a: StatsArgs) -> anyhow::Result<ExitCode> {
         println!(
             "equivalent gains at t2 (machine units; Booton: N = E[r·y(r)]/E[r²] about the means):"
         );
+        let mut t = Table::new(&[
+            ("element", Align::Left),
+            ("reads", Align::Left),
+            ("σ (MU)", Align::Right),
+            ("gain", Align::Right),
+            ("mean", Align::Right),
+        ])
+        .indent(2);
         for g in &gains {
-            println!(
-                "  {:<12} reads {:<10} σ {:.6e} MU  gain {:+.6e}  mean {:+.3e}",
-                g.element, g.input, g.input_sigma, g.gain, g.mean
-            );
+            t.row([
+                g.element.to_string(),
+                g.input.to_string(),
+                eng(g.input_sigma),
+                eng(g.gain),
+                eng(g.mean),
+            ]);
         }
+        print!("{t}");
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -403,20 +416,33 @@ pub fn summary(ctx: &StatsContext, patch: &str, res: &[OutputStats], json: bool)
         "{} — statistics at t2 = {t2} s for white noise at {}\n",
         ctx.title, ctx.query.input
     );
-    s.push_str(&format!(
-        "{:<10} {:>14} {:>12} {:>12}  {:<8} method (error estimate)\n",
-        "output", "mean square", "σ", "3σ", "units"
-    ));
+    let mut t = Table::new(&[
+        ("output", Align::Left),
+        ("mean square", Align::Right),
+        ("σ", Align::Right),
+        ("3σ", Align::Right),
+        ("units", Align::Left),
+        ("method (error estimate)", Align::Left),
+    ]);
     for r in res {
         let extra = match r.interval_99 {
-            Some((lo, hi)) => format!("99 % interval of the mean square [{lo:.5e}, {hi:.5e}]"),
-            None => format!("±{:.1e} on the mean square", r.error_estimate),
+            Some((lo, hi)) => format!(
+                "99 % interval of the mean square [{}, {}]",
+                eng(lo),
+                eng(hi)
+            ),
+            None => format!("±{} on the mean square", eng(r.error_estimate)),
         };
-        s.push_str(&format!(
-            "{:<10} {:>14.6e} {:>12.5e} {:>12.5e}  {:<8} {:?} ({extra})\n",
-            r.output, r.mean_square, r.sigma, r.three_sigma, r.units, r.estimator
-        ));
+        t.row([
+            r.output.clone(),
+            eng(r.mean_square),
+            eng(r.sigma),
+            eng(r.three_sigma),
+            r.units.clone(),
+            format!("{:?} ({extra})", r.estimator),
+        ]);
     }
+    s.push_str(&t.render());
     s
 }
 
@@ -434,32 +460,33 @@ fn along_table(ctx: &StatsContext, times: &[f64], rows: &[Vec<OutputStats>], jso
         );
     }
     let mut s = format!(
-        "{} — statistics along the run for white noise at {} ({:?})\n{:>10}",
-        ctx.title, ctx.query.input, ctx.query.estimator, "t2 (s)"
+        "{} — statistics along the run for white noise at {} ({:?})\n",
+        ctx.title, ctx.query.input, ctx.query.estimator
     );
     let mc = ctx.query.estimator == Estimator::MonteCarlo;
+    let mut head = vec![("t2 (s)".to_string(), Align::Right)];
     for o in &ctx.query.outputs {
-        s.push_str(&format!(
-            " {:>14} {:>14}",
-            format!("σ {o}"),
-            format!("3σ {o}")
-        ));
+        head.push((format!("σ {o}"), Align::Right));
+        head.push((format!("3σ {o}"), Align::Right));
         if mc {
-            s.push_str(&format!(" {:>30}", format!("99 % interval of 3σ {o}")));
+            head.push((format!("99 % interval of 3σ {o}"), Align::Right));
         }
     }
-    s.push('\n');
-    for (t, r) in times.iter().zip(rows) {
-        s.push_str(&format!("{t:>10.4}"));
+    let cols: Vec<(&str, Align)> = head.iter().map(|(h, a)| (h.as_str(), *a)).collect();
+    let mut t = Table::new(&cols);
+    for (t2, r) in times.iter().zip(rows) {
+        let mut cells = vec![eng(*t2)];
         for x in r {
-            s.push_str(&format!(" {:>14.6e} {:>14.6e}", x.sigma, x.three_sigma));
+            cells.push(eng(x.sigma));
+            cells.push(eng(x.three_sigma));
             if let Some((lo, hi)) = x.interval_99 {
                 let k = |v: f64| 3.0 * v.max(0.0).sqrt();
-                s.push_str(&format!(" [{:>12.6e}, {:>12.6e}]", k(lo), k(hi)));
+                cells.push(format!("[{}, {}]", eng(k(lo)), eng(k(hi))));
             }
         }
-        s.push('\n');
+        t.row(cells);
     }
+    s.push_str(&t.render());
     if let Some(r) = rows.first() {
         let units: Vec<String> = r
             .iter()

@@ -13,6 +13,7 @@ use anacomp_run::{Curve, Sheet};
 use anacomp_scaling::{apply_settings, forward, GainRule, MaxValues, PotSheet};
 use anacomp_shard::Command;
 use anacomp_stats::{output_stats, PointResult, PointRow, StatsRequest, SweepPoints};
+use anacomp_recorder::{eng, Align, Table};
 use clap::Args;
 use serde::{Deserialize, Serialize};
 
@@ -725,41 +726,39 @@ pub fn render(
     if let Some(png) = png {
         write_plots(png, &ctx.title, axes, &ctx.query.outputs, rows)?;
     }
-    let vwidth = ctx
-        .variants
-        .iter()
-        .map(|v| v.chars().count())
-        .max()
-        .unwrap_or(0)
-        .max(7);
     if json {
         println!("{}", serde_json::to_string_pretty(&rows)?);
     } else {
-        let mut head: Vec<String> = axes.iter().map(|x| format!("{:>10}", x.name)).collect();
+        let mut head: Vec<(String, Align)> = Vec::new();
         if with_variant {
-            head.insert(0, format!("{:<vwidth$}", "variant"));
+            head.push(("variant".into(), Align::Left));
         }
-        println!(
-            "{}  {:<10} {:>14} {:>14}  units",
-            head.join(" "),
-            "output",
-            "mean square",
-            "3σ"
-        );
+        for x in axes {
+            head.push((x.name.clone(), Align::Right));
+        }
+        for h in ["output", "mean square", "3σ", "units"] {
+            let a = if h == "output" || h == "units" {
+                Align::Left
+            } else {
+                Align::Right
+            };
+            head.push((h.into(), a));
+        }
+        let cols: Vec<(&str, Align)> = head.iter().map(|(h, a)| (h.as_str(), *a)).collect();
+        let mut t = Table::new(&cols);
         for r in rows {
-            let mut p: Vec<String> = r.params.iter().map(|(_, v)| format!("{v:>10.4}")).collect();
-            if let Some(v) = &r.variant {
-                p.insert(0, format!("{v:<vwidth$}"));
+            let mut cells: Vec<String> = r.variant.iter().cloned().collect();
+            if with_variant && r.variant.is_none() {
+                cells.push(String::new());
             }
-            println!(
-                "{}  {:<10} {:>14.6e} {:>14.6e}  {}",
-                p.join(" "),
-                r.output,
-                r.mean_square,
-                r.three_sigma,
-                r.units
-            );
+            cells.extend(r.params.iter().map(|(_, v)| eng(*v)));
+            cells.push(r.output.clone());
+            cells.push(eng(r.mean_square));
+            cells.push(eng(r.three_sigma));
+            cells.push(r.units.clone());
+            t.row(cells);
         }
+        print!("{t}");
     }
     Ok(())
 }
