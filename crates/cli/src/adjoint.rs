@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anacomp_adjoint::Request;
+use anacomp_recorder::{eng, Align, Table};
 use clap::Args;
 
 use crate::common::{self, InputError};
@@ -83,15 +84,17 @@ pub fn main(a: AdjointArgs) -> anyhow::Result<ExitCode> {
         writeln!(w, "  mean square ∫W² dt̄ on {ms}")?;
     }
     writeln!(w, "  rule 5 impulse ×{} (as ICs):", adj.impulse_scale)?;
+    let mut t = Table::new(&[("element", Align::Left), ("IC (MU)", Align::Right)]).indent(4);
     for (id, ic) in adj.ics.iter().filter(|x| x.1 != 0.0) {
-        writeln!(w, "    {id:<12} IC {ic:+.6}")?;
+        t.row([id.to_string(), eng(*ic)]);
     }
+    write!(w, "{t}")?;
     if adj.direct != 0.0 {
-        writeln!(w, "  note: W also has a direct impulse {:.6e}·δ(t2 − t1) (input straight to output), not recordable", adj.direct / adj.impulse_scale)?;
+        writeln!(w, "  note: W also has a direct impulse {}·δ(t2 − t1) (input straight to output), not recordable", eng(adj.direct / adj.impulse_scale))?;
     }
     if !peaks.is_empty() {
         let worst = peaks.iter().fold(0.0f64, |m, p| m.max(p.1));
-        writeln!(w, "  rescaled from a trial run: {} amplifiers, largest peak {:.1} % of reference, no overload", peaks.len(), 100.0 * worst)?;
+        writeln!(w, "  rescaled from a trial run: {} amplifiers, largest peak {} % of reference, no overload", peaks.len(), eng(100.0 * worst))?;
     }
     Ok(ExitCode::SUCCESS)
 }

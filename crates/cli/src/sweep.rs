@@ -771,8 +771,8 @@ fn reload(file: &PatchFile) -> anyhow::Result<Netlist> {
         .0)
 }
 
-/// The trade study's sheets: 3σ against the first parameter, one curve per
-/// output (each normalised to its largest value when there are several), or
+/// The trade study's sheets: 3σ against the first parameter, one panel per
+/// output, each in its own units (one curve per compared variant), or
 /// with a second parameter one sheet per output (`NAME-OUTPUT.png`) and one
 /// curve per value of it.
 fn write_plots(
@@ -808,10 +808,11 @@ fn write_plots(
         curves,
     };
     if axes.len() == 1 {
-        let mut curves: Vec<Curve> = names
+        // Output-major: each output's curves (one per variant) together.
+        let curves: Vec<Curve> = outputs
             .iter()
-            .flat_map(|v| {
-                outputs.iter().map(move |o| Curve {
+            .flat_map(|o| {
+                names.iter().map(move |v| Curve {
                     label: tag(v, format!("3σ {o} ({})", units_of(o))),
                     points: rows
                         .iter()
@@ -821,26 +822,46 @@ fn write_plots(
                 })
             })
             .collect();
-        let s = if curves.len() == 1 {
-            let label = curves[0].label.clone();
+        if outputs.len() == 1 {
+            let label = if curves.len() == 1 {
+                curves[0].label.clone()
+            } else {
+                format!("3σ {} ({})", outputs[0], units_of(&outputs[0]))
+            };
             let t = format!("{label} against {x_label} — {}", short(title));
-            sheet(t, label, curves)
-        } else {
-            for c in curves.iter_mut() {
-                let m = c
-                    .points
+            anacomp_recorder::write_sheet(&sheet(t, label, curves), png)?;
+            return Ok(());
+        }
+        // Several outputs: one panel each, stacked over the common x axis,
+        // each in its own physical units (docs/cli.md, "Charts").
+        let y_labels: Vec<String> = outputs
+            .iter()
+            .map(|o| format!("3σ {o} ({})", units_of(o)))
+            .collect();
+        let per = names.len();
+        let panels: Vec<anacomp_recorder::Panel> = y_labels
+            .iter()
+            .enumerate()
+            .map(|(k, y)| anacomp_recorder::Panel {
+                y_label: y,
+                curves: curves[k * per..(k + 1) * per]
                     .iter()
-                    .fold(0.0f64, |m, x| m.max(x.1.abs()))
-                    .max(f64::MIN_POSITIVE);
-                c.label = format!("{}, ÷ {m:.4e}", c.label);
-                for p in c.points.iter_mut() {
-                    p.1 /= m;
-                }
-            }
-            let t = format!("3σ against {x_label} — {}", short(title));
-            sheet(t, "3σ / its largest value".into(), curves)
-        };
-        anacomp_recorder::write_sheet(&s, png)?;
+                    .map(|c| anacomp_recorder::Curve {
+                        label: &c.label,
+                        points: &c.points,
+                    })
+                    .collect(),
+            })
+            .collect();
+        let t = format!("3σ against {x_label} — {}", short(title));
+        anacomp_recorder::write_xy_panels(
+            png,
+            &anacomp_recorder::XyPanels {
+                title: &t,
+                x_label: &x_label,
+                panels,
+            },
+        )?;
         return Ok(());
     }
     for o in outputs {

@@ -35,4 +35,7 @@ pub use recording::{write_recording, write_sheet, write_sheets, Outputs};
 pub use strip::{
     render_strip_chart_rgb, write_strip_chart, Channel, StripChart, LANE_HEIGHT, STRIP_WIDTH,
 };
-pub use xy::{render_xy_plot_rgb, write_xy_plot, Curve, XyPlot, XY_SIZE};
+pub use xy::{
+    panels_size, render_xy_panels, render_xy_plot_layout, render_xy_plot_rgb, write_xy_panels,
+    write_xy_plot, Curve, Panel, Rect, XyLayout, XyPanels, XyPlot, XY_SIZE,
+};

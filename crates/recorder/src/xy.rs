@@ -13,7 +13,10 @@ use plotters::style::text_anchor::HPos;
 use plotters_backend::BackendCoord;
 use plotters_backend::DrawingErrorKind;
 
-use crate::draw::{encode_png, fit_label, pen, plot_err, put_text, render_rgb, Canvas, INK};
+use crate::draw::{
+    encode_png, fill_rect, fit_label, line, pen, plot_err, put_text, put_text_mid, render_rgb,
+    text_width, Canvas, INK,
+};
 use crate::font::FAMILY;
 use crate::scale::fmt_num;
 use crate::{write_atomic, RecorderError};
@@ -33,6 +36,72 @@ pub struct XyPlot<'a> {
     pub curves: Vec<Curve<'a>>,
 }
 
+/// One panel of a stacked sheet: its own y axis (label, units, range) over
+/// the sheet's common x axis.
+#[derive(Debug, Clone)]
+pub struct Panel<'a> {
+    pub y_label: &'a str,
+    pub curves: Vec<Curve<'a>>,
+}
+
+/// Panels stacked over one x axis, top to bottom: several outputs of one
+/// trade study, each in its own physical units, read against the same
+/// parameter as the lanes of a strip chart are read against time.
+#[derive(Debug, Clone)]
+pub struct XyPanels<'a> {
+    pub title: &'a str,
+    pub x_label: &'a str,
+    pub panels: Vec<Panel<'a>>,
+}
+
+/// A pixel rectangle on the canvas, `x0..x1` by `y0..y1` (ends exclusive).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Rect {
+    pub x0: i32,
+    pub y0: i32,
+    pub x1: i32,
+    pub y1: i32,
+}
+
+impl Rect {
+    /// True when the two share a pixel.
+    pub fn intersects(&self, o: &Rect) -> bool {
+        self.x0 < o.x1 && o.x0 < self.x1 && self.y0 < o.y1 && o.y0 < self.y1
+    }
+
+    /// True when every pixel of `self` is in `o`.
+    pub fn inside(&self, o: &Rect) -> bool {
+        self.x0 >= o.x0 && self.x1 <= o.x1 && self.y0 >= o.y0 && self.y1 <= o.y1
+    }
+}
+
+/// Where a sheet's parts were drawn, so tests (and callers) can check the
+/// geometry: nothing of the legend or title on the data.
+#[derive(Debug, Clone, PartialEq)]
+pub struct XyLayout {
+    pub canvas: Rect,
+    /// The title's lines, as laid out (their measured widths, one line
+    /// height each).
+    pub title: Rect,
+    /// Each panel's data box (the plotting area inside its axes), top first.
+    pub data: Vec<Rect>,
+    /// Each panel's axis ranges `((x0, x1), (y0, y1))`, in data units.
+    pub ranges: Vec<((f64, f64), (f64, f64))>,
+    /// The legend box, below the data.
+    pub legend: Rect,
+}
+
+impl XyLayout {
+    /// The pixel where `(x, y)` of panel `panel` is drawn.
+    pub fn pixel(&self, panel: usize, (x, y): (f64, f64)) -> (i32, i32) {
+        let d = self.data[panel];
+        let ((x0, x1), (y0, y1)) = self.ranges[panel];
+        let px = d.x0 as f64 + (x - x0) / (x1 - x0) * (d.x1 - d.x0 - 1) as f64;
+        let py = d.y0 as f64 + (y1 - y) / (y1 - y0) * (d.y1 - d.y0 - 1) as f64;
+        (px.round() as i32, py.round() as i32)
+    }
+}
+
 /// Default X-Y plot size in pixels.
 pub const XY_SIZE: (u32, u32) = (1100, 800);
 
@@ -46,12 +115,30 @@ const GRID_MAJOR: RGBColor = RGBColor(196, 192, 180);
 /// apart where they cross, few enough not to hide the line.
 const MARKERS_PER_CURVE: usize = 24;
 
+/// Legend text size and the height of one legend row.
+const LEGEND_FONT: f64 = 15.0;
+const LEGEND_ROW: i32 = 24;
+/// The pen sample (line and marker) before each legend label.
+const LEGEND_SAMPLE: i32 = 28;
+
 /// Writes the plot as a PNG at [`XY_SIZE`].
 pub fn write_xy_plot(path: &Path, plot: &XyPlot) -> Result<(), RecorderError> {
-    let (w, h) = XY_SIZE;
-    let rgb = render_xy_plot_rgb(plot, w, h).map_err(|e| e.at_path(path))?;
+    write_xy_panels(path, &one_panel(plot))
+}
+
+/// Writes stacked panels as a PNG: [`XY_SIZE`] wide, 800 px high for one
+/// panel and 300 px more for each further one.
+pub fn write_xy_panels(path: &Path, plot: &XyPanels) -> Result<(), RecorderError> {
+    let (w, h) = panels_size(plot);
+    let (rgb, _) = render_xy_panels(plot, w, h).map_err(|e| e.at_path(path))?;
     let png = encode_png(&rgb, w, h).map_err(|e| e.at_path(path))?;
     write_atomic(path, &png)
+}
+
+/// The size [`write_xy_panels`] draws `plot` at.
+pub fn panels_size(plot: &XyPanels) -> (u32, u32) {
+    let extra = plot.panels.len().saturating_sub(1) as u32 * 300;
+    (XY_SIZE.0, XY_SIZE.1 + extra)
 }
 
 /// Renders the plot into a packed RGB8 buffer of `width * height * 3` bytes.
@@ -60,26 +147,70 @@ pub fn render_xy_plot_rgb(
     width: u32,
     height: u32,
 ) -> Result<Vec<u8>, RecorderError> {
-    if plot.curves.is_empty() {
+    Ok(render_xy_panels(&one_panel(plot), width, height)?.0)
+}
+
+/// Renders the plot and says where its parts went.
+pub fn render_xy_plot_layout(
+    plot: &XyPlot,
+    width: u32,
+    height: u32,
+) -> Result<(Vec<u8>, XyLayout), RecorderError> {
+    render_xy_panels(&one_panel(plot), width, height)
+}
+
+fn one_panel<'a>(plot: &XyPlot<'a>) -> XyPanels<'a> {
+    XyPanels {
+        title: plot.title,
+        x_label: plot.x_label,
+        panels: vec![Panel {
+            y_label: plot.y_label,
+            curves: plot.curves.clone(),
+        }],
+    }
+}
+
+fn finite<'a>(curves: &'a [Curve<'a>]) -> impl Iterator<Item = &'a (f64, f64)> + 'a {
+    curves
+        .iter()
+        .flat_map(|c| c.points.iter())
+        .filter(|(x, y)| x.is_finite() && y.is_finite())
+}
+
+/// Renders stacked panels into an RGB8 buffer and says where their parts
+/// went.
+pub fn render_xy_panels(
+    plot: &XyPanels,
+    width: u32,
+    height: u32,
+) -> Result<(Vec<u8>, XyLayout), RecorderError> {
+    if plot.panels.is_empty() || plot.panels.iter().all(|p| p.curves.is_empty()) {
         return Err(RecorderError::Empty {
             what: "curves".into(),
         });
     }
-    let finite = || {
-        plot.curves
-            .iter()
-            .flat_map(|c| c.points.iter())
-            .filter(|(x, y)| x.is_finite() && y.is_finite())
-    };
-    if finite().next().is_none() {
+    if plot.panels.iter().any(|p| finite(&p.curves).next().is_none()) {
         return Err(RecorderError::Empty {
             what: "points (no finite x-y pair in any curve)".into(),
         });
     }
-    let (xs, ys): (Vec<f64>, Vec<f64>) = finite().copied().unzip();
+    let xs: Vec<f64> = plot
+        .panels
+        .iter()
+        .flat_map(|p| finite(&p.curves).map(|q| q.0))
+        .collect();
     let xr = padded_range(&xs);
-    let yr = padded_range(&ys);
-    render_rgb(width, height, |area| draw_plot(area, plot, xr, yr))
+    let yrs: Vec<(f64, f64)> = plot
+        .panels
+        .iter()
+        .map(|p| padded_range(&finite(&p.curves).map(|q| q.1).collect::<Vec<_>>()))
+        .collect();
+    let mut layout = None;
+    let rgb = render_rgb(width, height, |area| {
+        layout = Some(draw_panels(area, plot, xr, &yrs)?);
+        Ok(())
+    })?;
+    Ok((rgb, layout.expect("drawn")))
 }
 
 /// Data extent plus 5 % so no point sits on the frame.
@@ -109,116 +240,201 @@ fn font(size: f64) -> TextStyle<'static> {
     TextStyle::from((FAMILY, size).into_font()).color(&INK)
 }
 
-fn draw_plot(
+/// The legend's entries laid out in columns of equal width across the
+/// sheet: how many columns, and the box's height.
+fn legend_grid(area: &Canvas, labels: &[String], room: i32) -> Result<(usize, i32), RecorderError> {
+    let mut widest = 0;
+    for l in labels {
+        widest = widest.max(text_width(area, l, LEGEND_FONT)?);
+    }
+    let cell = LEGEND_SAMPLE + 10 + widest + 24;
+    let cols = ((room - 16) / cell.max(1)).clamp(1, labels.len().max(1) as i32) as usize;
+    let rows = labels.len().div_ceil(cols) as i32;
+    Ok((cols, rows * LEGEND_ROW + 12))
+}
+
+fn draw_panels(
     area: &Canvas,
-    plot: &XyPlot,
+    plot: &XyPanels,
     (x0, x1): (f64, f64),
-    (y0, y1): (f64, f64),
-) -> Result<(), RecorderError> {
+    yrs: &[(f64, f64)],
+) -> Result<XyLayout, RecorderError> {
     area.fill(&PAGE).map_err(plot_err)?;
-    let (w, _) = area.dim_in_pixel();
+    let (w, h) = area.dim_in_pixel();
+    let (w, h) = (w as i32, h as i32);
     // The title fits the sheet: one line, smaller if need be, else two
     // smaller lines in the same band, and only then cut with an ellipsis.
-    let room = w as i32 - 2 * TITLE_MARGIN;
+    let room = w - 2 * TITLE_MARGIN;
     let (mut lines, mut size) = fit_label(area, plot.title, room, 26.0, 18.0, false)?;
     if lines[0].ends_with('…') && !plot.title.ends_with('…') {
         (lines, size) = fit_label(area, plot.title, room, 20.0, 12.0, true)?;
     }
     let step = size * 1.2;
     let top = if lines.len() == 1 { 16.0 } else { 6.0 };
+    let mut title = Rect {
+        x0: w / 2,
+        y0: top as i32,
+        x1: w / 2,
+        y1: (top + step * lines.len() as f64).ceil() as i32,
+    };
     for (i, l) in lines.iter().enumerate() {
+        let tw = text_width(area, l, size)?;
+        title.x0 = title.x0.min(w / 2 - tw / 2);
+        title.x1 = title.x1.max(w / 2 - tw / 2 + tw);
         put_text(
             area,
             l,
-            w as i32 / 2,
+            w / 2,
             top + i as f64 * step,
             size,
             &INK,
             HPos::Center,
         )?;
     }
-    let body = area.margin(56, 16, 16, 28);
 
-    let mut chart = ChartBuilder::on(&body)
-        .x_label_area_size(62)
-        .y_label_area_size(96)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(plot_err)?;
-    chart
-        .configure_mesh()
-        .x_labels(12)
-        .y_labels(10)
-        .x_desc(plot.x_label)
-        .y_desc(plot.y_label)
-        .axis_desc_style(font(18.0))
-        .label_style(font(14.0))
-        // A tick at zero computed as 1e-17 is zero on the paper.
-        .x_label_formatter(&|v| fmt_num(snap(*v, x1 - x0)))
-        .y_label_formatter(&|v| fmt_num(snap(*v, y1 - y0)))
-        .bold_line_style(GRID_MAJOR)
-        .light_line_style(GRID_MINOR)
-        .axis_style(ShapeStyle::from(&INK).stroke_width(1))
-        .draw()
-        .map_err(plot_err)?;
-
-    // A zero axis when the data straddles it: drift and moment change sign
-    // and the crossing is what the eye looks for.
-    let zero = ShapeStyle::from(&RGBColor(120, 120, 110)).stroke_width(1);
-    if x0 < 0.0 && x1 > 0.0 {
-        chart
-            .draw_series(std::iter::once(PathElement::new(
-                vec![(0.0, y0), (0.0, y1)],
-                zero,
-            )))
-            .map_err(plot_err)?;
+    // The legend goes in a band of its own under the axes, so it can never
+    // hide a point (inside the data box it covered a sweep's last points).
+    let mut labels: Vec<String> = Vec::new();
+    for p in &plot.panels {
+        labels.extend(p.curves.iter().map(|c| c.label.to_string()));
     }
-    if y0 < 0.0 && y1 > 0.0 {
-        chart
-            .draw_series(std::iter::once(PathElement::new(
-                vec![(x0, 0.0), (x1, 0.0)],
-                zero,
-            )))
+    let (cols, legend_h) = legend_grid(area, &labels, w - 2 * TITLE_MARGIN)?;
+    let legend_top = h - 12 - legend_h;
+    let body = area.margin(56, 16, 12 + legend_h + 8, 28);
+
+    let n = plot.panels.len();
+    let parts = body.split_evenly((n, 1));
+    let mut data = Vec::with_capacity(n);
+    let mut ranges = Vec::with_capacity(n);
+    let mut pen_no = 0;
+    for (k, (panel, part)) in plot.panels.iter().zip(&parts).enumerate() {
+        let (y0, y1) = yrs[k];
+        let bottom = k + 1 == n;
+        let mut chart = ChartBuilder::on(part)
+            .x_label_area_size(if bottom { 62 } else { 34 })
+            .y_label_area_size(96)
+            .margin_bottom(if bottom { 0 } else { 8 })
+            .build_cartesian_2d(x0..x1, y0..y1)
             .map_err(plot_err)?;
+        chart
+            .configure_mesh()
+            .x_labels(12)
+            .y_labels(if n > 1 { 8 } else { 10 })
+            .x_desc(if bottom { plot.x_label } else { "" })
+            .y_desc(panel.y_label)
+            .axis_desc_style(font(18.0))
+            .label_style(font(14.0))
+            // A tick at zero computed as 1e-17 is zero on the paper.
+            .x_label_formatter(&|v| fmt_num(snap(*v, x1 - x0)))
+            .y_label_formatter(&|v| fmt_num(snap(*v, y1 - y0)))
+            .bold_line_style(GRID_MAJOR)
+            .light_line_style(GRID_MINOR)
+            .axis_style(ShapeStyle::from(&INK).stroke_width(1))
+            .draw()
+            .map_err(plot_err)?;
+        let (xp, yp) = chart.plotting_area().get_pixel_range();
+        data.push(Rect {
+            x0: xp.start,
+            y0: yp.start,
+            x1: xp.end,
+            y1: yp.end,
+        });
+        ranges.push(((x0, x1), (y0, y1)));
+
+        // A zero axis when the data straddles it: drift and moment change sign
+        // and the crossing is what the eye looks for.
+        let zero = ShapeStyle::from(&RGBColor(120, 120, 110)).stroke_width(1);
+        if x0 < 0.0 && x1 > 0.0 {
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    vec![(0.0, y0), (0.0, y1)],
+                    zero,
+                )))
+                .map_err(plot_err)?;
+        }
+        if y0 < 0.0 && y1 > 0.0 {
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    vec![(x0, 0.0), (x1, 0.0)],
+                    zero,
+                )))
+                .map_err(plot_err)?;
+        }
+
+        for curve in &panel.curves {
+            let i = pen_no;
+            pen_no += 1;
+            let ink = pen(i);
+            let line_style = ShapeStyle::from(&ink).stroke_width(2);
+            let segs = segments(curve.points);
+            chart
+                .draw_series(segs.into_iter().map(|s| PathElement::new(s, line_style)))
+                .map_err(plot_err)?;
+            let pts: Vec<(f64, f64)> = curve
+                .points
+                .iter()
+                .copied()
+                .filter(|(x, y)| x.is_finite() && y.is_finite())
+                .collect();
+            let stride = pts.len().div_ceil(MARKERS_PER_CURVE).max(1);
+            chart
+                .draw_series(pts.iter().step_by(stride).map(|&p| marker(p, i, ink)))
+                .map_err(plot_err)?;
+        }
     }
 
-    for (i, curve) in plot.curves.iter().enumerate() {
+    let legend = Rect {
+        x0: TITLE_MARGIN,
+        y0: legend_top,
+        x1: w - TITLE_MARGIN,
+        y1: legend_top + legend_h,
+    };
+    draw_legend(area, &labels, cols, legend)?;
+    Ok(XyLayout {
+        canvas: Rect {
+            x0: 0,
+            y0: 0,
+            x1: w,
+            y1: h,
+        },
+        title,
+        data,
+        ranges,
+        legend,
+    })
+}
+
+/// The legend box: a pen sample (line and marker) and the label of each
+/// curve, in rows of `cols` entries, in pen order.
+fn draw_legend(
+    area: &Canvas,
+    labels: &[String],
+    cols: usize,
+    b: Rect,
+) -> Result<(), RecorderError> {
+    fill_rect(area, (b.x0, b.y0), (b.x1 - 1, b.y1 - 1), &WHITE)?;
+    let edge = ShapeStyle::from(&INK).stroke_width(1);
+    area.draw(&Rectangle::new([(b.x0, b.y0), (b.x1 - 1, b.y1 - 1)], edge))
+        .map_err(plot_err)?;
+    let cell = (b.x1 - b.x0 - 16) / cols as i32;
+    for (i, l) in labels.iter().enumerate() {
+        let (r, c) = ((i / cols) as i32, (i % cols) as i32);
+        let x = b.x0 + 12 + c * cell;
+        let y = b.y0 + 6 + r * LEGEND_ROW + LEGEND_ROW / 2;
         let ink = pen(i);
-        let line_style = ShapeStyle::from(&ink).stroke_width(2);
-        let segs = segments(curve.points);
-        chart
-            .draw_series(segs.into_iter().map(|s| PathElement::new(s, line_style)))
-            .map_err(plot_err)?
-            .label(curve.label)
-            .legend(move |(x, y)| {
-                EmptyElement::at((x, y))
-                    + PathElement::new(
-                        vec![(0, 0), (28, 0)],
-                        ShapeStyle::from(&ink).stroke_width(2),
-                    )
-                    + marker((14, 0), i, ink)
-            });
-        let pts: Vec<(f64, f64)> = curve
-            .points
-            .iter()
-            .copied()
-            .filter(|(x, y)| x.is_finite() && y.is_finite())
-            .collect();
-        let stride = pts.len().div_ceil(MARKERS_PER_CURVE).max(1);
-        chart
-            .draw_series(pts.iter().step_by(stride).map(|&p| marker(p, i, ink)))
+        line(area, (x, y), (x + LEGEND_SAMPLE, y), &ink, 2)?;
+        area.draw(&marker((x + LEGEND_SAMPLE / 2, y), i, ink))
             .map_err(plot_err)?;
+        put_text_mid(
+            area,
+            l,
+            x + LEGEND_SAMPLE + 10,
+            y as f64,
+            LEGEND_FONT,
+            &INK,
+            HPos::Left,
+        )?;
     }
-
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .margin(12)
-        .legend_area_size(40)
-        .label_font(font(15.0))
-        .background_style(WHITE.mix(0.92))
-        .border_style(INK)
-        .draw()
-        .map_err(plot_err)?;
     Ok(())
 }
 
@@ -355,6 +571,105 @@ mod tests {
                     "the long title uses the width: {first}..{last}"
                 );
             }
+        }
+    }
+
+    /// A trade study's curves end at the top right, where the old legend
+    /// (inside the data box, upper right) hid their last points.
+    fn sweep_like() -> (Vec<(f64, f64)>, Vec<(f64, f64)>) {
+        let a = (0..6)
+            .map(|i| (0.016 + 0.0054 * i as f64, 1.0e7 * (1.0 + i as f64)))
+            .collect();
+        let b = (0..6)
+            .map(|i| (0.016 + 0.0054 * i as f64, 0.9e7 * (1.0 + i as f64)))
+            .collect();
+        (a, b)
+    }
+
+    fn ink_near(buf: &[u8], w: u32, (x, y): (i32, i32), ink: RGBColor) -> bool {
+        (-3..=3).any(|dx| {
+            (-3..=3).any(|dy| {
+                let i = 3 * ((y + dy) as u32 * w + (x + dx) as u32) as usize;
+                (buf[i], buf[i + 1], buf[i + 2]) == (ink.0, ink.1, ink.2)
+            })
+        })
+    }
+
+    #[test]
+    fn the_legend_is_outside_the_data_and_the_last_points_show() {
+        let (a, b) = sweep_like();
+        let long = "3σ BM (N·m) for a label long enough to need the room of two";
+        let plot = XyPlot {
+            title: "3σ against g2 — ER-1193 Figure 16",
+            x_label: "g2",
+            y_label: "3σ",
+            curves: vec![
+                Curve {
+                    label: long,
+                    points: &a,
+                },
+                Curve {
+                    label: "3σ Yd (m/s)",
+                    points: &b,
+                },
+            ],
+        };
+        let (w, h) = XY_SIZE;
+        let (buf, l) = render_xy_plot_layout(&plot, w, h).unwrap();
+        assert_eq!(l.data.len(), 1);
+        assert!(!l.legend.intersects(&l.data[0]), "{l:?}");
+        assert!(l.legend.inside(&l.canvas), "{l:?}");
+        assert!(l.title.inside(&l.canvas), "{l:?}");
+        assert!(!l.title.intersects(&l.data[0]) && !l.title.intersects(&l.legend));
+        assert!(l.legend.y0 >= l.data[0].y1, "the legend is below the axes: {l:?}");
+        // Each curve's last point is in ink of its own pen.
+        for (i, c) in plot.curves.iter().enumerate() {
+            let last = *c.points.last().unwrap();
+            let px = l.pixel(0, last);
+            assert!(ink_near(&buf, w, px, pen(i)), "curve {i}'s last point {last:?} at {px:?}");
+        }
+    }
+
+    #[test]
+    fn stacked_panels_keep_their_own_axes() {
+        let (a, _) = sweep_like();
+        let b: Vec<(f64, f64)> = a.iter().map(|&(x, y)| (x, y * 1e-7)).collect();
+        let plot = XyPanels {
+            title: "3σ against g2",
+            x_label: "g2",
+            panels: vec![
+                Panel {
+                    y_label: "3σ BM (N·m)",
+                    curves: vec![Curve {
+                        label: "3σ BM (N·m)",
+                        points: &a,
+                    }],
+                },
+                Panel {
+                    y_label: "3σ Yd (m/s)",
+                    curves: vec![Curve {
+                        label: "3σ Yd (m/s)",
+                        points: &b,
+                    }],
+                },
+            ],
+        };
+        let (w, h) = panels_size(&plot);
+        let (buf, l) = render_xy_panels(&plot, w, h).unwrap();
+        assert_eq!(l.data.len(), 2);
+        let (top, bottom) = (l.data[0], l.data[1]);
+        assert!(top.y1 <= bottom.y0, "stacked, not overlapping: {l:?}");
+        assert_eq!((top.x0, top.x1), (bottom.x0, bottom.x1), "one x axis");
+        assert_eq!(l.ranges[0].0, l.ranges[1].0);
+        // Each y range is its own output's, in its own units (no ÷ its largest value).
+        assert!(l.ranges[0].1 .1 > 5e7 && l.ranges[1].1 .1 < 10.0, "{:?}", l.ranges);
+        for d in &l.data {
+            assert!(!l.legend.intersects(d) && !l.title.intersects(d));
+        }
+        assert!(l.legend.inside(&l.canvas) && l.title.inside(&l.canvas));
+        for (k, p) in plot.panels.iter().enumerate() {
+            let last = *p.curves[0].points.last().unwrap();
+            assert!(ink_near(&buf, w, l.pixel(k, last), pen(k)), "panel {k}");
         }
     }
 
