@@ -481,3 +481,23 @@ fn figure_16_with_the_filter_adjoint_equals_direct_runs() {
         );
     }
 }
+
+/// The adjoint run's time is t̄ = t2 − t1, and its chart says so: the
+/// patch's `run: time_axis` becomes the recording's time label (the strip
+/// chart's axis caption); the original keeps "time, s".
+#[test]
+fn the_adjoint_chart_labels_its_time_axis_t_bar() {
+    let net = fig1_vehicle();
+    let adj = adjoint(&net, &req("Vw_n", "BM", 10.0)).unwrap();
+    let text = anacomp_patch::to_yaml(&adj.file).unwrap();
+    assert!(
+        text.contains(&format!("time_axis: {}", anacomp_adjoint::TIME_AXIS)),
+        "{text}"
+    );
+    assert_eq!(anacomp_adjoint::TIME_AXIS, "t\u{304} = t₂ − t₁ (s)");
+    let back = reload(&adj.file);
+    let rec = anacomp_run::Recording::new(&back, &[0.0, 1.0], &[], String::new());
+    assert_eq!(rec.time_label, anacomp_adjoint::TIME_AXIS);
+    let rec = anacomp_run::Recording::new(&net, &[0.0, 1.0], &[], String::new());
+    assert_eq!(rec.time_label, "time, s");
+}

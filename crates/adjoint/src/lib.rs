@@ -29,6 +29,8 @@
 
 mod rules;
 
+pub use rules::TIME_AXIS;
+
 use anacomp_netlist::Netlist;
 use anacomp_patch::PatchFile;
 

@@ -1000,6 +1000,9 @@ fn simplify(a: &mut AdjAmp) {
     }
 }
 
+/// What an adjoint run's time is: the strip chart's time axis says so.
+pub const TIME_AXIS: &str = "t̄ = t₂ − t₁ (s)";
+
 /// The adjoint runs on the original's solver settings, IC then OP for t₂.
 fn run_spec(net: &Netlist, t2_machine: f64) -> RunSpec {
     let args = &net.run.solver_args;
@@ -1020,6 +1023,7 @@ fn run_spec(net: &Netlist, t2_machine: f64) -> RunSpec {
         time_scale: Some(Sp::new(net.run.time_scale)),
         noise_clock: None,
         modes: Some(Sp::new(vec![mode("ic", 0.0), mode("op", t2_machine)])),
+        time_axis: Some(TIME_AXIS.into()),
     }
 }
 

@@ -447,6 +447,8 @@ pub struct RunConfig {
     /// Noise hold interval, machine seconds.
     pub noise_clock: f64,
     pub modes: Vec<ModeSegment>,
+    /// The strip chart's caption for the run's time (`None`: "time, s").
+    pub time_axis: Option<String>,
 }
 
 impl RunConfig {

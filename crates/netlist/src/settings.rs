@@ -128,6 +128,7 @@ impl Validator<'_> {
             time_scale,
             noise_clock,
             modes,
+            time_axis: r.time_axis.clone(),
         }
     }
 

@@ -280,6 +280,10 @@ pub struct RunSpec {
     /// The mode sequence, e.g. IC 0 s, OP 10 s, HOLD 1 s.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub modes: Option<Sp<Vec<Sp<ModeSpec>>>>,
+    /// What the run's time is, as the strip chart's time axis names it
+    /// (default `time, s`). An adjoint patch runs in t̄ = t₂ − t₁.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub time_axis: Option<String>,
 }
 
 #[derive(Debug, Clone, Deserialize, Serialize)]

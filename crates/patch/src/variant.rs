@@ -343,7 +343,8 @@ fn merge_run(r: &mut RunSpec, o: &RunSpec) {
         sample,
         time_scale,
         noise_clock,
-        modes
+        modes,
+        time_axis
     );
 }
 

@@ -113,16 +113,100 @@ pub(crate) fn put_text(
     if text.is_empty() {
         return Ok(());
     }
+    let (base, marks) = split_marks(text);
     let st = style(size, color);
-    let w = text_width(area, text, size)?;
+    let w = text_width(area, &base, size)?;
     let x = match h {
         HPos::Left => x,
         HPos::Center => x - w / 2,
         HPos::Right => x - w,
     };
     let y = cap_top + CAP * size - size / 2.0;
-    area.draw(&Text::new(text.to_string(), (x, y.round() as i32), st))
-        .map_err(plot_err)
+    area.draw(&Text::new(base.clone(), (x, y.round() as i32), st))
+        .map_err(plot_err)?;
+    for (at, mark) in marks {
+        draw_mark(area, &base, at, mark, x, cap_top, size, color)?;
+    }
+    Ok(())
+}
+
+/// A combining accent the recorder draws itself: the font's own mark glyph
+/// comes out beside its letter, not over it (so t̄ read as "t¯").
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Mark {
+    /// U+0304 macron, U+0305 overline: t̄, x̄.
+    Bar,
+    /// U+0307 dot above: ẋ written with a combining dot.
+    Dot,
+    /// U+0308 diaeresis: η̈.
+    TwoDots,
+}
+
+/// `text` without the accents [`Mark`] knows, and each one with the index
+/// (in chars of the returned text) of the letter it sits on.
+fn split_marks(text: &str) -> (String, Vec<(usize, Mark)>) {
+    let mut base = String::with_capacity(text.len());
+    let mut marks = Vec::new();
+    let mut n = 0usize;
+    for c in text.chars() {
+        let mark = match c {
+            '\u{0304}' | '\u{0305}' => Some(Mark::Bar),
+            '\u{0307}' => Some(Mark::Dot),
+            '\u{0308}' => Some(Mark::TwoDots),
+            _ => None,
+        };
+        match mark {
+            Some(m) if n > 0 => marks.push((n - 1, m)),
+            _ => {
+                base.push(c);
+                n += 1;
+            }
+        }
+    }
+    (base, marks)
+}
+
+/// Draws `mark` over the `at`-th char of `base`, drawn from `x`.
+#[allow(clippy::too_many_arguments)]
+fn draw_mark(
+    area: &Canvas,
+    base: &str,
+    at: usize,
+    mark: Mark,
+    x: i32,
+    cap_top: f64,
+    size: f64,
+    color: &RGBColor,
+) -> Result<(), RecorderError> {
+    let before: String = base.chars().take(at).collect();
+    let upto: String = base.chars().take(at + 1).collect();
+    let x0 = x + text_width(area, &before, size)?;
+    let x1 = x + text_width(area, &upto, size)?;
+    // Just above the letter: its x-height for a short lower-case letter,
+    // the cap line for a capital or a letter with an ascender.
+    let letter = base.chars().nth(at).unwrap_or('x');
+    let short = letter.is_lowercase() && !"bdfhklt".contains(letter);
+    let top = if short {
+        cap_top + (CAP - 0.56) * size
+    } else {
+        cap_top + 0.04 * size
+    };
+    let y = (top - 0.1 * size).round() as i32;
+    let t = ((size / 14.0).round() as i32).max(1);
+    let inset = ((x1 - x0) as f64 * 0.12).round() as i32;
+    let mid = (x0 + x1) / 2;
+    // plotters fills a rectangle's pixels up to, not including, its far
+    // corner: a w × h box from (x, y).
+    let dot = |x: i32, y: i32, w: i32, h: i32| fill_rect(area, (x, y), (x + w, y + h), color);
+    match mark {
+        Mark::Bar => dot(x0 + inset, y - t, (x1 - x0 - 2 * inset).max(1), t),
+        Mark::Dot => dot(mid - t, y - 2 * t, 2 * t, 2 * t),
+        Mark::TwoDots => {
+            let d = ((x1 - x0) / 4).max(t + 1);
+            dot(mid - d - t, y - 2 * t, 2 * t, 2 * t)?;
+            dot(mid + d - t, y - 2 * t, 2 * t, 2 * t)
+        }
+    }
 }
 
 /// Draws `text` with its capitals vertically centred on `y_mid`.
@@ -229,4 +313,43 @@ pub(crate) fn fill_rect(
 ) -> Result<(), RecorderError> {
     area.draw(&Rectangle::new([a, b], color.filled()))
         .map_err(plot_err)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn combining_accents_are_split_off_their_letter() {
+        let (b, m) = split_marks("t\u{0304} = t₂ − t₁, η\u{0308}");
+        assert_eq!(b, "t = t₂ − t₁, η");
+        assert_eq!(m, [(0, Mark::Bar), (13, Mark::TwoDots)]);
+        // A mark with no letter before it is kept as text.
+        assert_eq!(split_marks("\u{0304}x").0, "\u{0304}x");
+    }
+
+    /// Rows of `text` drawn at 14 px (cap line at y = 10) that hold ink.
+    fn inked_rows(text: &str) -> Vec<usize> {
+        let (w, h) = (40usize, 30usize);
+        let buf = render_rgb(w as u32, h as u32, |a| {
+            a.fill(&WHITE).map_err(plot_err)?;
+            put_text(a, text, 5, 10.0, 14.0, &INK, HPos::Left)
+        })
+        .unwrap();
+        (0..h)
+            .filter(|y| (0..w).any(|x| buf[3 * (y * w + x)] < 128))
+            .collect()
+    }
+
+    #[test]
+    fn a_macron_is_drawn_over_its_letter() {
+        let plain = inked_rows("t");
+        let barred = inked_rows("t\u{0304}");
+        let top = plain[0];
+        let above: Vec<_> = barred.iter().filter(|&&y| y < top).collect();
+        assert!(!above.is_empty(), "no bar over t: {barred:?} vs {plain:?}");
+        assert!(top - *above[0] <= 5, "the bar floats: rows {above:?}, t from {top}");
+        // and it is not beside the letter, as the font's own glyph was
+        assert!(barred.iter().filter(|&&y| y >= top).eq(plain.iter()));
+    }
 }

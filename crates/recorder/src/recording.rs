@@ -37,7 +37,7 @@ pub fn write_recording(rec: &Recording, out: &Outputs) -> Result<Vec<PathBuf>, R
             title: &rec.title,
             subtitle: Some(&rec.subtitle),
             time: &rec.time,
-            time_label: "time, s",
+            time_label: &rec.time_label,
             channels: rec
                 .columns
                 .iter()

@@ -18,6 +18,9 @@ pub struct Recording {
     pub subtitle: String,
     /// Problem seconds.
     pub time: Vec<f64>,
+    /// The time axis's caption: "time, s", or what the patch's run says its
+    /// time is (t̄ = t₂ − t₁ in an adjoint patch).
+    pub time_label: String,
     /// The CSV columns and chart lanes, in order.
     pub columns: Vec<Column>,
     /// The X-Y plotter sheets.
@@ -167,6 +170,11 @@ impl Recording {
             title: net.title.clone(),
             subtitle,
             time: time.to_vec(),
+            time_label: net
+                .run
+                .time_axis
+                .clone()
+                .unwrap_or_else(|| "time, s".into()),
             columns,
             sheets,
         }
