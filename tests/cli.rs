@@ -21,7 +21,7 @@ fn run_writes_csv_and_png_and_a_summary() {
     assert!(s.contains("stop: completed at t = 10 s"), "{s}");
     assert!(s.contains("overloads: none"), "{s}");
     assert!(
-        s.contains("A2         integrator      0.8000"),
+        s.contains("  A2       integrator        0.8     80       0  X = x/(1 m)"),
         "peaks table lists A2 at its IC 0.8:\n{s}"
     );
     let csv = std::fs::read_to_string(out.path().join("traces.csv")).unwrap();
@@ -737,4 +737,35 @@ fn run_draws_an_xy_plot_asked_for_on_the_command_line() {
         "{}",
         text(&o)
     );
+}
+
+/// An output with `max:` but no `units:` is plotted in physical values: its
+/// axes and lanes say "units not declared" (never "MU", which is a machine
+/// unit), and `anacomp check` hints to add `units:`.
+#[test]
+fn a_max_without_units_is_labelled_truthfully_and_check_hints() {
+    let yaml = "title: t\nmachine: { preset: er1193 }\nelements:\n  - { id: R, kind: reference, value: -1 }\n  - { id: X, kind: integrator, inputs: [{ from: R }], max: 2 }\n  - { id: N, kind: inverter, inputs: [{ from: X }] }\nrecorder:\n  channels: [{ signal: N, max: 6.5 }]\n  plotters:\n    - { x: X, y: N }\n";
+    let p = anacomp_patch::load_str("no-units.yaml", yaml).unwrap();
+    let (net, _) = anacomp_netlist::validate(&p, Default::default()).unwrap();
+    let xy = &net.plotters[0];
+    assert_eq!(
+        (xy.x.label.as_str(), xy.x.max),
+        ("X (physical value, units not declared)", 2.0)
+    );
+    assert_eq!(
+        xy.y.label.as_str(),
+        "N (physical value, units not declared)"
+    );
+    assert_eq!((net.channels[0].units.as_str(), net.channels[0].max), ("", 6.5));
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("no-units.yaml");
+    std::fs::write(&path, yaml).unwrap();
+    let o = anacomp(&["check", path.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.matches("warning[no-units]").count(), 2, "{err}");
+    assert!(err.contains("output `X` has `max: 2` but no `units:`"), "{err}");
+    assert!(err.contains("the channel of `N` has `max: 6.5`"), "{err}");
+    assert!(err.contains("hint: add `units:`"), "{err}");
+    assert!(err.contains("no-units.yaml:5:"), "located at the max: {err}");
 }

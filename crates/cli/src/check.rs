@@ -3,8 +3,8 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use anacomp_netlist::ElementKind;
-use anacomp_patch::Patch;
+use anacomp_netlist::{ElementKind, UNITS_NOT_DECLARED};
+use anacomp_patch::{Diagnostic, Patch};
 use clap::Args;
 
 use crate::common::{self, InputError};
@@ -71,6 +71,10 @@ pub fn main(a: CheckArgs) -> anyhow::Result<ExitCode> {
 fn check_one(p: &Patch, strict: bool) -> anyhow::Result<String> {
     let l = common::validated(p, strict)?;
     common::print_warnings(&l);
+    let hints = units_hints(p);
+    for h in &hints {
+        eprint!("{}", l.file.render(h));
+    }
     let prog = common::compile(&l)?;
     // IC mode must settle: an IC input that depends on the integrators it sets
     // is a wiring error the operator finds before pressing OP.
@@ -103,6 +107,40 @@ fn check_one(p: &Patch, strict: bool) -> anyhow::Result<String> {
         n.elements.len(),
         inventory.join(", "),
         n.channels.len(),
-        l.warnings.len()
+        l.warnings.len() + hints.len()
     ))
+}
+
+/// An output or a channel with a `max:` but no `units:` records physical
+/// values whose units nobody wrote down: its charts say "units not
+/// declared", and `check` says how to name them.
+fn units_hints(p: &Patch) -> Vec<Diagnostic> {
+    let blank = |u: &Option<String>| u.as_deref().is_none_or(|u| u.trim().is_empty());
+    let hint = |what: String, id: &str, max: &anacomp_patch::Sp<f64>| {
+        Diagnostic::warning(
+            "no-units",
+            format!(
+                "{what} has `max: {}` but no `units:`; its traces are physical values, charted as \"{UNITS_NOT_DECLARED}\"",
+                max.value
+            ),
+            max.loc,
+        )
+        .element(id)
+        .hint("add `units:` (e.g. `units: N*m`) so charts and CSV headers name them")
+    };
+    let mut out = Vec::new();
+    for e in &p.file.elements.value {
+        let e = &e.value;
+        if let (Some(max), true) = (&e.max, blank(&e.units)) {
+            out.push(hint(format!("output `{}`", e.id.value), &e.id.value, max));
+        }
+    }
+    for c in p.file.recorder.iter().flat_map(|r| &r.channels) {
+        let c = &c.value;
+        if let (Some(max), true) = (&c.max, blank(&c.units)) {
+            let s = &c.signal.value;
+            out.push(hint(format!("the channel of `{s}`"), s, max));
+        }
+    }
+    out
 }

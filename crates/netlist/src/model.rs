@@ -357,6 +357,10 @@ pub struct Axis {
 /// The axis of a plotter that `id` drives: labelled and scaled like the
 /// channel recording the same signal, else by the output's own scale, else
 /// in machine units.
+/// What an axis or lane of a physical value (one with a `max:`) says when
+/// the patch gives no `units:` for it; `anacomp check` hints to add them.
+pub const UNITS_NOT_DECLARED: &str = "physical value, units not declared";
+
 pub fn axis_of(elements: &[Element], channels: &[Channel], id: ElementId) -> Axis {
     let name = elements
         .get(id.index())
@@ -366,15 +370,21 @@ pub fn axis_of(elements: &[Element], channels: &[Channel], id: ElementId) -> Axi
         return Axis {
             signal: id,
             name: c.label.clone(),
-            label: format!("{} ({})", c.label, c.units),
+            label: if c.units.is_empty() {
+                format!("{} ({UNITS_NOT_DECLARED})", c.label)
+            } else {
+                format!("{} ({})", c.label, c.units)
+            },
             max: c.max,
         };
     }
     match elements.get(id.index()).and_then(|e| e.scale.clone()) {
         Some(sc) => {
             let var = sc.variable.unwrap_or(name);
+            // A `max:` makes the value physical whether or not its units
+            // were declared: the label says which it is, never "MU".
             let units = if sc.units.is_empty() {
-                "MU".into()
+                UNITS_NOT_DECLARED.into()
             } else {
                 sc.units
             };

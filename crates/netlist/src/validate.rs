@@ -803,6 +803,7 @@ impl<'p> Validator<'p> {
                 .elements
                 .get(id.index())
                 .and_then(|e: &Element| e.scale.clone());
+            let max_given = c.max.is_some() || el_scale.is_some();
             let max = c
                 .max
                 .as_ref()
@@ -839,7 +840,8 @@ impl<'p> Validator<'p> {
                     .as_ref()
                     .filter(|s| c.max.is_none() && !s.units.is_empty())
                     .map(|s| s.units.clone()))
-                .unwrap_or_else(|| "MU".to_string());
+                // Scaled by a max (its own or its output's): physical, units undeclared.
+                .unwrap_or_else(|| if max_given { String::new() } else { "MU".to_string() });
             self.channels.push(Channel {
                 signal: id,
                 label: clean_opt(&c.label).unwrap_or_else(|| c.signal.value.clone()),

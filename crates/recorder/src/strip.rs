@@ -468,7 +468,8 @@ fn draw_lane_labels(
     let text_x = 22;
     let max_w = (scale_x - scale_w - 10 - text_x).max(40);
     let name = if ch.units.is_empty() {
-        ch.label.to_string()
+        // Physical (scaled by a max) but with no units given: say so.
+        format!("{} (units not declared)", ch.label)
     } else {
         format!("{} ({})", ch.label, ch.units)
     };
