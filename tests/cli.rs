@@ -769,3 +769,34 @@ fn a_max_without_units_is_labelled_truthfully_and_check_hints() {
     assert!(err.contains("hint: add `units:`"), "{err}");
     assert!(err.contains("no-units.yaml:5:"), "located at the max: {err}");
 }
+
+/// `scale forward`'s PRINTED columns are the sheet's numbers, parsed (pot
+/// 39's OCR text is "0. 400"); the raw text is kept in `--json`.
+#[test]
+fn scale_forward_prints_the_sheets_numbers_and_keeps_the_ocr_text_in_json() {
+    let o = anacomp(&["scale", "forward"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    let head = out.lines().next().unwrap();
+    assert!(head.contains("PRINTED SETTING  PRINTED GAIN"), "{out}");
+    let p39 = out.lines().find(|l| l.starts_with("(39)")).unwrap();
+    let cells: Vec<&str> = p39.split_whitespace().collect();
+    assert_eq!(&cells[4..6], ["0.400", "1"], "{p39}");
+    for l in out.lines().skip(1).filter(|l| l.starts_with('(')) {
+        let c: Vec<&str> = l.split_whitespace().collect();
+        assert!(
+            c[4] == "—" || c[4].parse::<f64>().is_ok(),
+            "a printed setting that is not a number: {l}"
+        );
+    }
+    let o = anacomp(&["scale", "forward", "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let p = v["settings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["number"] == 39)
+        .unwrap();
+    assert_eq!(p["setting_printed"], "0. 400");
+    assert_eq!(p["printed_setting"], 0.4);
+}
