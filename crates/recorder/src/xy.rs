@@ -85,6 +85,8 @@ pub struct XyLayout {
     pub title: Rect,
     /// Each panel's data box (the plotting area inside its axes), top first.
     pub data: Vec<Rect>,
+    /// Each panel with its axes: the data box, tick labels and captions.
+    pub panels: Vec<Rect>,
     /// Each panel's axis ranges `((x0, x1), (y0, y1))`, in data units.
     pub ranges: Vec<((f64, f64), (f64, f64))>,
     /// The legend box, below the data.
@@ -300,11 +302,13 @@ fn draw_panels(
     }
     let (cols, legend_h) = legend_grid(area, &labels, w - 2 * TITLE_MARGIN)?;
     let legend_top = h - 12 - legend_h;
-    let body = area.margin(56, 16, 12 + legend_h + 8, 28);
+    // plotters' margin order: top, bottom, left, right.
+    let body = area.margin(56, 12 + legend_h + 8, 16, 28);
 
     let n = plot.panels.len();
     let parts = body.split_evenly((n, 1));
     let mut data = Vec::with_capacity(n);
+    let mut boxes = Vec::with_capacity(n);
     let mut ranges = Vec::with_capacity(n);
     let mut pen_no = 0;
     for (k, (panel, part)) in plot.panels.iter().zip(&parts).enumerate() {
@@ -340,6 +344,13 @@ fn draw_panels(
             y1: yp.end,
         });
         ranges.push(((x0, x1), (y0, y1)));
+        let (xa, ya) = part.get_pixel_range();
+        boxes.push(Rect {
+            x0: xa.start,
+            y0: ya.start,
+            x1: xa.end,
+            y1: ya.end,
+        });
 
         // A zero axis when the data straddles it: drift and moment change sign
         // and the crossing is what the eye looks for.
@@ -399,6 +410,7 @@ fn draw_panels(
         },
         title,
         data,
+        panels: boxes,
         ranges,
         legend,
     })
@@ -621,7 +633,17 @@ mod tests {
         assert!(l.legend.inside(&l.canvas), "{l:?}");
         assert!(l.title.inside(&l.canvas), "{l:?}");
         assert!(!l.title.intersects(&l.data[0]) && !l.title.intersects(&l.legend));
-        assert!(l.legend.y0 >= l.data[0].y1, "the legend is below the axes: {l:?}");
+        assert!(l.legend.y0 >= l.panels[0].y1, "the legend is below the axes: {l:?}");
+        assert!(l.data[0].inside(&l.panels[0]));
+        // The x axis caption is drawn, and not under the legend.
+        let band = l.data[0].y1 + 24..l.panels[0].y1;
+        let caption = band.clone().any(|y| {
+            (l.data[0].x0..l.data[0].x1).any(|x| {
+                let i = 3 * (y as u32 * w + x as u32) as usize;
+                (buf[i], buf[i + 1], buf[i + 2]) == (INK.0, INK.1, INK.2)
+            })
+        });
+        assert!(caption, "no x caption in rows {band:?}");
         // Each curve's last point is in ink of its own pen.
         for (i, c) in plot.curves.iter().enumerate() {
             let last = *c.points.last().unwrap();
@@ -663,8 +685,8 @@ mod tests {
         assert_eq!(l.ranges[0].0, l.ranges[1].0);
         // Each y range is its own output's, in its own units (no ÷ its largest value).
         assert!(l.ranges[0].1 .1 > 5e7 && l.ranges[1].1 .1 < 10.0, "{:?}", l.ranges);
-        for d in &l.data {
-            assert!(!l.legend.intersects(d) && !l.title.intersects(d));
+        for (d, p) in l.data.iter().zip(&l.panels) {
+            assert!(!l.legend.intersects(p) && !l.title.intersects(d));
         }
         assert!(l.legend.inside(&l.canvas) && l.title.inside(&l.canvas));
         for (k, p) in plot.panels.iter().enumerate() {
