@@ -756,7 +756,10 @@ fn a_max_without_units_is_labelled_truthfully_and_check_hints() {
         xy.y.label.as_str(),
         "N (physical value, units not declared)"
     );
-    assert_eq!((net.channels[0].units.as_str(), net.channels[0].max), ("", 6.5));
+    assert_eq!(
+        (net.channels[0].units.as_str(), net.channels[0].max),
+        ("", 6.5)
+    );
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("no-units.yaml");
     std::fs::write(&path, yaml).unwrap();
@@ -764,10 +767,16 @@ fn a_max_without_units_is_labelled_truthfully_and_check_hints() {
     assert!(o.status.success(), "{}", text(&o));
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(err.matches("warning[no-units]").count(), 2, "{err}");
-    assert!(err.contains("output `X` has `max: 2` but no `units:`"), "{err}");
+    assert!(
+        err.contains("output `X` has `max: 2` but no `units:`"),
+        "{err}"
+    );
     assert!(err.contains("the channel of `N` has `max: 6.5`"), "{err}");
     assert!(err.contains("hint: add `units:`"), "{err}");
-    assert!(err.contains("no-units.yaml:5:"), "located at the max: {err}");
+    assert!(
+        err.contains("no-units.yaml:5:"),
+        "located at the max: {err}"
+    );
 }
 
 /// `scale forward`'s PRINTED columns are the sheet's numbers, parsed (pot

@@ -9,11 +9,11 @@ use std::process::ExitCode;
 
 use anacomp_netlist::{validate, ElementKind, Netlist, ValidateOptions};
 use anacomp_patch::{PatchFile, Sp};
+use anacomp_recorder::{eng, Align, Table};
 use anacomp_run::{Curve, Sheet};
 use anacomp_scaling::{apply_settings, forward, GainRule, MaxValues, PotSheet};
 use anacomp_shard::Command;
 use anacomp_stats::{output_stats, PointResult, PointRow, StatsRequest, SweepPoints};
-use anacomp_recorder::{eng, Align, Table};
 use clap::Args;
 use serde::{Deserialize, Serialize};
 

@@ -841,7 +841,13 @@ impl<'p> Validator<'p> {
                     .filter(|s| c.max.is_none() && !s.units.is_empty())
                     .map(|s| s.units.clone()))
                 // Scaled by a max (its own or its output's): physical, units undeclared.
-                .unwrap_or_else(|| if max_given { String::new() } else { "MU".to_string() });
+                .unwrap_or_else(|| {
+                    if max_given {
+                        String::new()
+                    } else {
+                        "MU".to_string()
+                    }
+                });
             self.channels.push(Channel {
                 signal: id,
                 label: clean_opt(&c.label).unwrap_or_else(|| c.signal.value.clone()),

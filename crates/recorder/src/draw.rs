@@ -348,7 +348,10 @@ mod tests {
         let top = plain[0];
         let above: Vec<_> = barred.iter().filter(|&&y| y < top).collect();
         assert!(!above.is_empty(), "no bar over t: {barred:?} vs {plain:?}");
-        assert!(top - *above[0] <= 5, "the bar floats: rows {above:?}, t from {top}");
+        assert!(
+            top - *above[0] <= 5,
+            "the bar floats: rows {above:?}, t from {top}"
+        );
         // and it is not beside the letter, as the font's own glyph was
         assert!(barred.iter().filter(|&&y| y >= top).eq(plain.iter()));
     }

@@ -191,7 +191,11 @@ pub fn render_xy_panels(
             what: "curves".into(),
         });
     }
-    if plot.panels.iter().any(|p| finite(&p.curves).next().is_none()) {
+    if plot
+        .panels
+        .iter()
+        .any(|p| finite(&p.curves).next().is_none())
+    {
         return Err(RecorderError::Empty {
             what: "points (no finite x-y pair in any curve)".into(),
         });
@@ -588,7 +592,9 @@ mod tests {
 
     /// A trade study's curves end at the top right, where the old legend
     /// (inside the data box, upper right) hid their last points.
-    fn sweep_like() -> (Vec<(f64, f64)>, Vec<(f64, f64)>) {
+    type Points = Vec<(f64, f64)>;
+
+    fn sweep_like() -> (Points, Points) {
         let a = (0..6)
             .map(|i| (0.016 + 0.0054 * i as f64, 1.0e7 * (1.0 + i as f64)))
             .collect();
@@ -633,7 +639,10 @@ mod tests {
         assert!(l.legend.inside(&l.canvas), "{l:?}");
         assert!(l.title.inside(&l.canvas), "{l:?}");
         assert!(!l.title.intersects(&l.data[0]) && !l.title.intersects(&l.legend));
-        assert!(l.legend.y0 >= l.panels[0].y1, "the legend is below the axes: {l:?}");
+        assert!(
+            l.legend.y0 >= l.panels[0].y1,
+            "the legend is below the axes: {l:?}"
+        );
         assert!(l.data[0].inside(&l.panels[0]));
         // The x axis caption is drawn, and not under the legend.
         let band = l.data[0].y1 + 24..l.panels[0].y1;
@@ -648,7 +657,10 @@ mod tests {
         for (i, c) in plot.curves.iter().enumerate() {
             let last = *c.points.last().unwrap();
             let px = l.pixel(0, last);
-            assert!(ink_near(&buf, w, px, pen(i)), "curve {i}'s last point {last:?} at {px:?}");
+            assert!(
+                ink_near(&buf, w, px, pen(i)),
+                "curve {i}'s last point {last:?} at {px:?}"
+            );
         }
     }
 
@@ -684,7 +696,11 @@ mod tests {
         assert_eq!((top.x0, top.x1), (bottom.x0, bottom.x1), "one x axis");
         assert_eq!(l.ranges[0].0, l.ranges[1].0);
         // Each y range is its own output's, in its own units (no ÷ its largest value).
-        assert!(l.ranges[0].1 .1 > 5e7 && l.ranges[1].1 .1 < 10.0, "{:?}", l.ranges);
+        assert!(
+            l.ranges[0].1 .1 > 5e7 && l.ranges[1].1 .1 < 10.0,
+            "{:?}",
+            l.ranges
+        );
         for (d, p) in l.data.iter().zip(&l.panels) {
             assert!(!l.legend.intersects(p) && !l.title.intersects(d));
         }

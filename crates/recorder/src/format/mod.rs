@@ -109,6 +109,7 @@ mod tests {
             title: "t".into(),
             subtitle: String::new(),
             time: vec![0.0, 0.5],
+            time_label: "time, s".into(),
             columns: vec![Column {
                 label: "BM".into(),
                 units: "N·m".into(),
