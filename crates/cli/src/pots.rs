@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anacomp_netlist::{Netlist, Part};
+use anacomp_recorder::{eng, Align, Table};
 use clap::Args;
 use serde::Serialize;
 
@@ -85,10 +86,14 @@ pub fn main(a: PotsArgs) -> anyhow::Result<ExitCode> {
     }
     println!("ANALOG DIAGRAM COMPONENT DEFINITIONS — {}", l.net.title);
     println!();
-    println!(
-        "{:<8} {:<9} {:<6} {:<44} {:<18} EQUATION",
-        "POT", "SETTING", "GAIN", "POT DEFINITION", "INPUT → FEEDS"
-    );
+    let mut t = Table::new(&[
+        ("POT", Align::Left),
+        ("SETTING", Align::Right),
+        ("GAIN", Align::Right),
+        ("POT DEFINITION", Align::Left),
+        ("INPUT → FEEDS", Align::Left),
+        ("EQUATION", Align::Left),
+    ]);
     for r in &rows {
         let number = r
             .number
@@ -99,7 +104,7 @@ pub fn main(a: PotsArgs) -> anyhow::Result<ExitCode> {
         } else {
             r.gains
                 .iter()
-                .map(|g| format!("{g}"))
+                .map(|g| eng(*g))
                 .collect::<Vec<_>>()
                 .join(",")
         };
@@ -113,16 +118,17 @@ pub fn main(a: PotsArgs) -> anyhow::Result<ExitCode> {
                 r.feeds.join(",")
             }
         );
-        println!(
-            "{:<8} {:<9} {:<6} {:<44} {:<18} {}",
+        // A setting is read off a ten-turn dial: four decimals.
+        t.row([
             number,
             format!("{:.4}", r.setting),
             gains,
             truncate(def, 44),
             wiring,
-            r.equation.as_deref().unwrap_or("")
-        );
+            r.equation.clone().unwrap_or_default(),
+        ]);
     }
+    print!("{t}");
     println!();
     println!("{} pots", rows.len());
     Ok(ExitCode::SUCCESS)

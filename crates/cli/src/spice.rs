@@ -7,6 +7,7 @@ use std::path::PathBuf;
 use std::process::{Command, ExitCode};
 
 use anacomp_netlist::{ElementId, ElementKind};
+use anacomp_recorder::{eng, Align, Table};
 use anacomp_run::{Record, Recording, RunOptions, Solver};
 use anacomp_spice::{deck, read_data, DeckOptions};
 use anyhow::Context;
@@ -351,16 +352,22 @@ pub fn main(a: SpiceArgs) -> anyhow::Result<ExitCode> {
         n,
         t_stop / cfg.time_scale
     );
-    println!(
-        "  {:<12} {:>10} {:>12} {:>12}",
-        "signal", "peak MU", "max |Δ| MU", "Δ / peak"
-    );
+    let mut t = Table::new(&[
+        ("signal", Align::Left),
+        ("peak MU", Align::Right),
+        ("max |Δ| MU", Align::Right),
+        ("Δ / peak", Align::Right),
+    ])
+    .indent(2);
     for r in &summary.signals {
-        println!(
-            "  {:<12} {:>10.4} {:>12.3e} {:>12.3e}",
-            r.signal, r.peak, r.max_abs_difference, r.relative
-        );
+        t.row([
+            r.signal.to_string(),
+            eng(r.peak),
+            eng(r.max_abs_difference),
+            eng(r.relative),
+        ]);
     }
+    print!("{t}");
     Ok(ExitCode::SUCCESS)
 }
 

@@ -80,7 +80,8 @@ pub enum Align {
 }
 
 /// A text table: a header row, then rows, each column as wide as its widest
-/// cell (counted in characters, so `σ` and `·` count one), numbers right
+/// cell (counted in characters, so `σ` and `·` count one and a combining
+/// accent none), numbers right
 /// aligned, two spaces between columns, no trailing blanks.
 #[derive(Debug, Clone)]
 pub struct Table {
@@ -128,7 +129,7 @@ impl Table {
         let width = |i: usize| {
             std::iter::once(&self.head[i])
                 .chain(self.rows.iter().map(|r| &r[i]))
-                .map(|c| c.chars().count())
+                .map(|c| columns(c))
                 .max()
                 .unwrap_or(0)
         };
@@ -139,7 +140,7 @@ impl Table {
                 if i > 0 {
                     s.push_str("  ");
                 }
-                let pad = " ".repeat(widths[i] - c.chars().count());
+                let pad = " ".repeat(widths[i] - columns(c));
                 match self.align[i] {
                     Align::Left => {
                         s.push_str(c);
@@ -161,6 +162,14 @@ impl Table {
         }
         out
     }
+}
+
+/// Terminal columns of `s`: its chars, less the combining accents
+/// (U+0300–U+036F), which sit on the letter before them (η̈, t̄).
+fn columns(s: &str) -> usize {
+    s.chars()
+        .filter(|c| !('\u{0300}'..='\u{036f}').contains(c))
+        .count()
 }
 
 impl std::fmt::Display for Table {
@@ -209,9 +218,10 @@ mod tests {
         let mut t = Table::new(&[("element", Align::Left), ("peak (MU)", Align::Right)]).indent(2);
         t.row(["A1", &eng(0.5)]);
         t.row(["BM_long", &eng(1.25e300)]);
+        t.row(["η\u{0308}_1", "1"]);
         assert_eq!(
             t.render(),
-            "  element  peak (MU)\n  A1             0.5\n  BM_long   1.25e300\n"
+            "  element  peak (MU)\n  A1             0.5\n  BM_long   1.25e300\n  η\u{0308}_1              1\n"
         );
     }
 
