@@ -501,3 +501,19 @@ fn the_adjoint_chart_labels_its_time_axis_t_bar() {
     let rec = anacomp_run::Recording::new(&net, &[0.0, 1.0], &[], String::new());
     assert_eq!(rec.time_label, "time, s");
 }
+
+/// W and its mean square are physical values: their channels carry the
+/// output's units (the <BM²> lane was charted "MU" when its channel named
+/// no units and its max made it physical).
+#[test]
+fn the_adjoint_channels_carry_physical_units() {
+    let net = fig1_vehicle();
+    let mut r = req("Vw_n", "BM", 10.0);
+    r.mean_square = true;
+    let adj = adjoint(&net, &r).unwrap();
+    let back = reload(&adj.file);
+    let units: Vec<&str> = back.channels.iter().map(|c| c.units.as_str()).collect();
+    assert_eq!(units.len(), 2, "{units:?}");
+    assert!(units[0].contains(" per ") && units[0] != "MU", "{units:?}");
+    assert!(units[1].ends_with(")² per unit intensity"), "{units:?}");
+}

@@ -824,30 +824,34 @@ impl<'a> Builder<'a> {
         };
         let w_per_mu = max(y) / (max(s) * self.impulse_scale);
         let (y_units, u_units) = (units(y), units(s));
+        // An output with a max but no units is physical in undeclared units:
+        // W is then too, and says so ("units not declared"), not "MU".
+        let y_physical = y.scale.is_some();
         let w_units = match (y_units.is_empty(), u_units.is_empty()) {
-            (false, false) => format!("{y_units} per {u_units}·s"),
-            (false, true) => format!("{y_units} per unit impulse"),
-            (true, false) | (true, true) => "MU".to_string(),
+            (false, false) => Some(format!("{y_units} per {u_units}·s")),
+            (false, true) => Some(format!("{y_units} per unit impulse")),
+            (true, _) if y_physical => None,
+            (true, _) => Some("MU".to_string()),
         };
         let w_id = self.w_id.clone();
         for a in self.amp_specs.iter_mut() {
             if a.spec.id.value == w_id {
                 a.spec.variable = Some(format!("W_{}", y.name));
                 a.spec.max = Some(Sp::new(w_per_mu));
-                a.spec.units = Some(w_units.clone());
+                a.spec.units = w_units.clone();
             }
         }
         let mut channels = vec![Sp::new(ChannelSpec {
             signal: Sp::new(w_id.clone()),
             label: Some(format!("W {}", y.name)),
-            units: Some(w_units),
+            units: w_units,
             max: Some(Sp::new(w_per_mu)),
             per_division: None,
         })];
         let (mut ms_id, mut ms_per_mu, mut extra) = (None, 0.0, Vec::new());
         if self.req.mean_square {
             ms_per_mu = w_per_mu * w_per_mu;
-            let (ms, specs, channel) = self.mean_square(&y.name, &y_units, ms_per_mu);
+            let (ms, specs, channel) = self.mean_square(&y.name, &y_units, y_physical, ms_per_mu);
             extra = specs;
             channels.push(channel);
             ms_id = Some(ms);
@@ -901,8 +905,14 @@ impl<'a> Builder<'a> {
         &mut self,
         y_name: &str,
         y_units: &str,
+        y_physical: bool,
         ms_per_mu: f64,
     ) -> (String, Vec<Sp<ElementSpec>>, Sp<ChannelSpec>) {
+        let ms_units = match (y_units.is_empty(), y_physical) {
+            (false, _) => Some(format!("({y_units})² per unit intensity")),
+            (true, true) => None,
+            (true, false) => Some("MU²·s".to_string()),
+        };
         let w_id = self.w_id.clone();
         let sq = self.fresh(format!("{w_id}sq"));
         let neg = self.fresh(format!("{w_id}nsq"));
@@ -935,11 +945,7 @@ impl<'a> Builder<'a> {
                 ic: Some(Sp::new(0.0)),
                 variable: Some(format!("ms_{y_name}")),
                 max: Some(Sp::new(ms_per_mu)),
-                units: Some(if y_units.is_empty() {
-                    "MU²·s".into()
-                } else {
-                    format!("({y_units})² per unit intensity")
-                }),
+                units: ms_units.clone(),
                 definition: Some(format!("⟨{y_name}²(t2)⟩ = ∫ W² dt̄")),
                 equation: Some("eq. (12)".into()),
                 note: Some(
@@ -951,7 +957,7 @@ impl<'a> Builder<'a> {
         let channel = Sp::new(ChannelSpec {
             signal: Sp::new(ms.clone()),
             label: Some(format!("<{y_name}²>")),
-            units: None,
+            units: ms_units,
             max: Some(Sp::new(ms_per_mu)),
             per_division: None,
         });
