@@ -482,3 +482,39 @@ fn figure_16_with_the_filter_adjoint_equals_direct_runs() {
         );
     }
 }
+
+/// The adjoint run's time is t̄ = t2 − t1, and its chart says so: the
+/// patch's `run: time_axis` becomes the recording's time label (the strip
+/// chart's axis caption); the original keeps "time, s".
+#[test]
+fn the_adjoint_chart_labels_its_time_axis_t_bar() {
+    let net = fig1_vehicle();
+    let adj = adjoint(&net, &req("Vw_n", "BM", 10.0)).unwrap();
+    let text = anacomp_patch::to_yaml(&adj.file).unwrap();
+    assert!(
+        text.contains(&format!("time_axis: {}", anacomp_adjoint::TIME_AXIS)),
+        "{text}"
+    );
+    assert_eq!(anacomp_adjoint::TIME_AXIS, "t\u{304} = t₂ − t₁ (s)");
+    let back = reload(&adj.file);
+    let rec = anacomp_run::Recording::new(&back, &[0.0, 1.0], &[], String::new());
+    assert_eq!(rec.time_label, anacomp_adjoint::TIME_AXIS);
+    let rec = anacomp_run::Recording::new(&net, &[0.0, 1.0], &[], String::new());
+    assert_eq!(rec.time_label, "time, s");
+}
+
+/// W and its mean square are physical values: their channels carry the
+/// output's units (the <BM²> lane was charted "MU" when its channel named
+/// no units and its max made it physical).
+#[test]
+fn the_adjoint_channels_carry_physical_units() {
+    let net = fig1_vehicle();
+    let mut r = req("Vw_n", "BM", 10.0);
+    r.mean_square = true;
+    let adj = adjoint(&net, &r).unwrap();
+    let back = reload(&adj.file);
+    let units: Vec<&str> = back.channels.iter().map(|c| c.units.as_str()).collect();
+    assert_eq!(units.len(), 2, "{units:?}");
+    assert!(units[0].contains(" per ") && units[0] != "MU", "{units:?}");
+    assert!(units[1].ends_with(")² per unit intensity"), "{units:?}");
+}

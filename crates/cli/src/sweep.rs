@@ -9,6 +9,7 @@ use std::process::ExitCode;
 
 use anacomp_netlist::{validate, ElementKind, Netlist, ValidateOptions};
 use anacomp_patch::{PatchFile, Sp};
+use anacomp_recorder::{eng, Align, Table};
 use anacomp_run::{Curve, Sheet};
 use anacomp_scaling::{apply_settings, forward, GainRule, MaxValues, PotSheet};
 use anacomp_shard::Command;
@@ -725,41 +726,39 @@ pub fn render(
     if let Some(png) = png {
         write_plots(png, &ctx.title, axes, &ctx.query.outputs, rows)?;
     }
-    let vwidth = ctx
-        .variants
-        .iter()
-        .map(|v| v.chars().count())
-        .max()
-        .unwrap_or(0)
-        .max(7);
     if json {
         println!("{}", serde_json::to_string_pretty(&rows)?);
     } else {
-        let mut head: Vec<String> = axes.iter().map(|x| format!("{:>10}", x.name)).collect();
+        let mut head: Vec<(String, Align)> = Vec::new();
         if with_variant {
-            head.insert(0, format!("{:<vwidth$}", "variant"));
+            head.push(("variant".into(), Align::Left));
         }
-        println!(
-            "{}  {:<10} {:>14} {:>14}  units",
-            head.join(" "),
-            "output",
-            "mean square",
-            "3σ"
-        );
+        for x in axes {
+            head.push((x.name.clone(), Align::Right));
+        }
+        for h in ["output", "mean square", "3σ", "units"] {
+            let a = if h == "output" || h == "units" {
+                Align::Left
+            } else {
+                Align::Right
+            };
+            head.push((h.into(), a));
+        }
+        let cols: Vec<(&str, Align)> = head.iter().map(|(h, a)| (h.as_str(), *a)).collect();
+        let mut t = Table::new(&cols);
         for r in rows {
-            let mut p: Vec<String> = r.params.iter().map(|(_, v)| format!("{v:>10.4}")).collect();
-            if let Some(v) = &r.variant {
-                p.insert(0, format!("{v:<vwidth$}"));
+            let mut cells: Vec<String> = r.variant.iter().cloned().collect();
+            if with_variant && r.variant.is_none() {
+                cells.push(String::new());
             }
-            println!(
-                "{}  {:<10} {:>14.6e} {:>14.6e}  {}",
-                p.join(" "),
-                r.output,
-                r.mean_square,
-                r.three_sigma,
-                r.units
-            );
+            cells.extend(r.params.iter().map(|(_, v)| eng(*v)));
+            cells.push(r.output.clone());
+            cells.push(eng(r.mean_square));
+            cells.push(eng(r.three_sigma));
+            cells.push(r.units.clone());
+            t.row(cells);
         }
+        print!("{t}");
     }
     Ok(())
 }
@@ -772,8 +771,8 @@ fn reload(file: &PatchFile) -> anyhow::Result<Netlist> {
         .0)
 }
 
-/// The trade study's sheets: 3σ against the first parameter, one curve per
-/// output (each normalised to its largest value when there are several), or
+/// The trade study's sheets: 3σ against the first parameter, one panel per
+/// output, each in its own units (one curve per compared variant), or
 /// with a second parameter one sheet per output (`NAME-OUTPUT.png`) and one
 /// curve per value of it.
 fn write_plots(
@@ -809,10 +808,11 @@ fn write_plots(
         curves,
     };
     if axes.len() == 1 {
-        let mut curves: Vec<Curve> = names
+        // Output-major: each output's curves (one per variant) together.
+        let curves: Vec<Curve> = outputs
             .iter()
-            .flat_map(|v| {
-                outputs.iter().map(move |o| Curve {
+            .flat_map(|o| {
+                names.iter().map(move |v| Curve {
                     label: tag(v, format!("3σ {o} ({})", units_of(o))),
                     points: rows
                         .iter()
@@ -822,26 +822,46 @@ fn write_plots(
                 })
             })
             .collect();
-        let s = if curves.len() == 1 {
-            let label = curves[0].label.clone();
+        if outputs.len() == 1 {
+            let label = if curves.len() == 1 {
+                curves[0].label.clone()
+            } else {
+                format!("3σ {} ({})", outputs[0], units_of(&outputs[0]))
+            };
             let t = format!("{label} against {x_label} — {}", short(title));
-            sheet(t, label, curves)
-        } else {
-            for c in curves.iter_mut() {
-                let m = c
-                    .points
+            anacomp_recorder::write_sheet(&sheet(t, label, curves), png)?;
+            return Ok(());
+        }
+        // Several outputs: one panel each, stacked over the common x axis,
+        // each in its own physical units (docs/cli.md, "Charts").
+        let y_labels: Vec<String> = outputs
+            .iter()
+            .map(|o| format!("3σ {o} ({})", units_of(o)))
+            .collect();
+        let per = names.len();
+        let panels: Vec<anacomp_recorder::Panel> = y_labels
+            .iter()
+            .enumerate()
+            .map(|(k, y)| anacomp_recorder::Panel {
+                y_label: y,
+                curves: curves[k * per..(k + 1) * per]
                     .iter()
-                    .fold(0.0f64, |m, x| m.max(x.1.abs()))
-                    .max(f64::MIN_POSITIVE);
-                c.label = format!("{}, ÷ {m:.4e}", c.label);
-                for p in c.points.iter_mut() {
-                    p.1 /= m;
-                }
-            }
-            let t = format!("3σ against {x_label} — {}", short(title));
-            sheet(t, "3σ / its largest value".into(), curves)
-        };
-        anacomp_recorder::write_sheet(&s, png)?;
+                    .map(|c| anacomp_recorder::Curve {
+                        label: &c.label,
+                        points: &c.points,
+                    })
+                    .collect(),
+            })
+            .collect();
+        let t = format!("3σ against {x_label} — {}", short(title));
+        anacomp_recorder::write_xy_panels(
+            png,
+            &anacomp_recorder::XyPanels {
+                title: &t,
+                x_label: &x_label,
+                panels,
+            },
+        )?;
         return Ok(());
     }
     for o in outputs {

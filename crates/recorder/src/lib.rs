@@ -19,6 +19,7 @@ mod draw;
 mod error;
 mod font;
 mod format;
+mod number;
 mod recording;
 mod scale;
 mod strip;
@@ -30,8 +31,12 @@ pub use draw::encode_png;
 pub use error::RecorderError;
 pub use format::npz::{npy_f64, npz_bytes, write_npz, zip_stored};
 pub use format::TraceFormat;
+pub use number::{eng, Align, Table, ENG_DIGITS, ENG_WIDTH};
 pub use recording::{write_recording, write_sheet, write_sheets, Outputs};
 pub use strip::{
     render_strip_chart_rgb, write_strip_chart, Channel, StripChart, LANE_HEIGHT, STRIP_WIDTH,
 };
-pub use xy::{render_xy_plot_rgb, write_xy_plot, Curve, XyPlot, XY_SIZE};
+pub use xy::{
+    panels_size, render_xy_panels, render_xy_plot_layout, render_xy_plot_rgb, write_xy_panels,
+    write_xy_plot, Curve, Panel, Rect, XyLayout, XyPanels, XyPlot, XY_SIZE,
+};
