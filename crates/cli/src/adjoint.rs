@@ -144,20 +144,26 @@ fn direct_check(
         "  direct check: a unit impulse at {} at t1, the patch run to t2 = {} s",
         req.input, req.t2
     );
-    let _ = writeln!(
-        w,
-        "    {:>10}  {:>10}  {:>14}  {:>14}  {:>10}",
-        "t1 (s)", "t̄ (s)", "W direct", "W adjoint", "difference"
-    );
+    let mut table = Table::new(&[
+        ("t1 (s)", Align::Right),
+        ("t̄ (s)", Align::Right),
+        ("W direct", Align::Right),
+        ("W adjoint", Align::Right),
+        ("difference", Align::Right),
+    ])
+    .indent(4);
     for &t1 in t1s {
         let d = anacomp_stats::direct_weighting(net, &req.input, &req.output, t1, req.t2, solver)?;
         let adj = at(req.t2 - t1);
-        let _ = writeln!(
-            w,
-            "    {t1:>10.4}  {:>10.4}  {d:>14.6e}  {adj:>14.6e}  {:>10.2e}",
-            req.t2 - t1,
-            (d - adj).abs()
-        );
+        // The two W values to 7 digits, so their agreement shows.
+        table.row([
+            eng(t1),
+            eng(req.t2 - t1),
+            format!("{d:.6e}"),
+            format!("{adj:.6e}"),
+            eng((d - adj).abs()),
+        ]);
     }
+    let _ = write!(w, "{table}");
     Ok(())
 }
