@@ -170,6 +170,21 @@ impl Program {
         Err(self.chatter())
     }
 
+    /// Evaluates at `y` with every switching element placed by its static
+    /// characteristic, as if it had no history: each comparator by the sign
+    /// of its input sum (+1 at zero), each limiter clamped where its
+    /// unclamped output lies, each track-and-hold tracking. This is what an
+    /// equivalent-gain rule (the statistics' linearization) takes as the
+    /// element's output at a state, where [`Program::eval`] would keep the
+    /// positions the last event left. Leaves `ws` evaluated at `y`.
+    pub fn eval_static(&self, ws: &mut Workspace, y: &[f64]) -> Result<(), EvalError> {
+        if self.has_switches() || !self.track_holds.is_empty() {
+            self.settle_switches(ws, y)
+        } else {
+            self.eval(ws, y)
+        }
+    }
+
     /// Copies the switches' held outputs from one workspace to another.
     pub fn copy_switches(&self, from: &Workspace, to: &mut Workspace) {
         for c in &self.comparators {

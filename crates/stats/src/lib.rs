@@ -36,6 +36,7 @@ pub use linear::{
     lyapunov, lyapunov_along, slowest_root, AffineStateSpace, LinearModel, StateSpace,
 };
 pub use nonlinear::{
-    first_nonlinear, gaussian_gain, kinks, role, roles, EquivalentGain, Role, StatLin,
+    argument, first_nonlinear, gaussian_gain, kinks, normal_cdf, role, roles, switch_gain,
+    EquivalentGain, Role, StatLin, SwitchGain,
 };
 pub use sweep_part::{PointResult, PointRow, SweepPoints};

@@ -181,9 +181,13 @@ impl LinearModel {
                     me.ws.values[i] = v;
                 }
                 me.ws.values[me.input_slot] = u;
+                // Switching elements by their static characteristic: a
+                // comparator of a time base is where the time puts it, a
+                // limiter clamps (plain evaluation keeps the last event's positions).
                 me.prog
-                    .rhs(&mut me.ws, Mode::Op, y, dy)
+                    .eval_static(&mut me.ws, y)
                     .map_err(|e| StatsError::Generated(e.to_string()))?;
+                me.prog.derivs(&me.ws, Mode::Op, dy);
                 Ok(me.output_slots.iter().map(|&s| me.ws.values[s]).collect())
             };
         let out0 = eval(self, &y, 0.0, &mut dy0)?;
