@@ -331,3 +331,107 @@ fn make_nonlinear_figure() {
     )
     .unwrap();
 }
+
+/// The request for the small loops of tests/nonlinear/: input U, output X,
+/// t₂ = 8 s (eight time constants), the patch's own intensity.
+fn loop_req(method: Estimator, runs: usize) -> StatsRequest {
+    StatsRequest {
+        input: "U".into(),
+        outputs: vec!["X".into()],
+        t2: 8.0,
+        intensity: None,
+        estimator: method,
+        runs,
+        seed: 1,
+        dt: Some(0.01),
+        linearize: false,
+    }
+}
+
+/// E[x²] of the stationary density ∝ exp(−2V(x)/q) of dx = −V′(x) dt + dW
+/// (Fokker–Planck), by the trapezoid rule on [−3, 3] (the density is below
+/// 1e-30 beyond): the exact answer for a first-order loop.
+fn fokker_planck_ms(v: impl Fn(f64) -> f64, q: f64) -> f64 {
+    let n = 60_000;
+    let h = 6.0 / n as f64;
+    let (mut s0, mut s2) = (0.0, 0.0);
+    for i in 0..=n {
+        let x = -3.0 + i as f64 * h;
+        let w = (-2.0 * v(x) / q).exp() * if i == 0 || i == n { 0.5 } else { 1.0 };
+        s0 += w;
+        s2 += w * x * x;
+    }
+    s2 / s0
+}
+
+/// The comparator/limiter family's rules on small noise-driven loops,
+/// against Monte Carlo of the real switching runs (2000 paths, RK4 10 ms):
+/// statistical linearization inside the 99 % interval; for the limiter the
+/// exact Fokker–Planck answer inside it too, and the tangent linearization
+/// at rest outside it.
+#[test]
+fn relay_and_limiter_loops_against_monte_carlo() {
+    // x' = −0.5x − sat(x) + u, sat to ±0.2, q = 0.2.
+    let net = load("tests/nonlinear/limiter-leak-noise.yaml");
+    let sl = output_stats(&net, &loop_req(Estimator::StatisticalLinearization, 0)).unwrap();
+    let mc = output_stats(&net, &loop_req(Estimator::MonteCarlo, 2000)).unwrap();
+    let lin = output_stats(
+        &net,
+        &StatsRequest {
+            linearize: true,
+            ..loop_req(Estimator::Lyapunov, 0)
+        },
+    )
+    .unwrap();
+    let sat_integral = |x: f64| {
+        if x.abs() < 0.2 {
+            x * x / 2.0
+        } else {
+            0.2 * x.abs() - 0.02
+        }
+    };
+    let exact = fokker_planck_ms(|x| 0.25 * x * x + sat_integral(x), 0.2);
+    let (lo, hi) = mc[0].interval_99.unwrap();
+    println!(
+        "limiter loop: E[x²] MC {:.5e} [{lo:.5e}, {hi:.5e}], statistical linearization {:.5e}, Fokker–Planck {exact:.5e}, tangent at rest {:.5e}",
+        mc[0].mean_square, sl[0].mean_square, lin[0].mean_square
+    );
+    assert!(lo <= sl[0].mean_square && sl[0].mean_square <= hi);
+    assert!(lo <= exact && exact <= hi, "Fokker–Planck {exact} outside");
+    assert!(lin[0].mean_square < lo, "the tangent at rest should be low");
+    // x' = −x − 0.2 sgn z + u, z' = x − z.
+    let net = load("tests/nonlinear/relay-lag-noise.yaml");
+    let sl = output_stats(&net, &loop_req(Estimator::StatisticalLinearization, 0)).unwrap();
+    let mc = output_stats(&net, &loop_req(Estimator::MonteCarlo, 2000)).unwrap();
+    let (lo, hi) = mc[0].interval_99.unwrap();
+    println!(
+        "relay on a lag: E[x²] MC {:.5e} [{lo:.5e}, {hi:.5e}], statistical linearization {:.5e}, without the relay {:.5e}",
+        mc[0].mean_square, sl[0].mean_square, 0.1
+    );
+    assert!(lo <= sl[0].mean_square && sl[0].mean_square <= hi);
+    assert!(hi < 0.1, "the relay should visibly damp the loop");
+}
+
+/// The relay alone in a first-order loop: statistical linearization's
+/// answer is the closed form π q²/(8k²), π/4 of the exact q²/(2k²); the
+/// machine's own run of it is a sliding mode at every zero that its held
+/// noise cannot carry through, which Monte Carlo reports by name.
+#[test]
+fn the_relay_alone_departs_by_pi_over_4_and_its_run_slides() {
+    let net = load("tests/nonlinear/relay-noise.yaml");
+    let sl = output_stats(&net, &loop_req(Estimator::StatisticalLinearization, 0)).unwrap();
+    let (q, k) = (0.2, 0.4);
+    let booton = PI * q * q / (8.0 * k * k);
+    let exact = fokker_planck_ms(|x| k * x.abs(), q);
+    assert!((exact - q * q / (2.0 * k * k)).abs() < 1e-6 * exact);
+    println!(
+        "relay alone: statistical linearization {:.6e}, π q²/8k² {booton:.6e}, exact {exact:.6e}",
+        sl[0].mean_square
+    );
+    // Eight time constants from rest: within 1e-3 of the stationary value.
+    assert!((sl[0].mean_square - booton).abs() < 1e-3 * booton);
+    let e = output_stats(&net, &loop_req(Estimator::MonteCarlo, 20))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("`C`") && e.contains("sliding mode"), "{e}");
+}

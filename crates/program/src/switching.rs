@@ -194,6 +194,17 @@ impl Program {
         to.values[held.clone()].copy_from_slice(&from.values[held]);
     }
 
+    /// The name of the element whose event function `k` is.
+    pub fn event_element(&self, k: usize) -> &str {
+        let nc = self.comparators.len();
+        let slot = if k < nc {
+            self.comparators[k].slot
+        } else {
+            self.limiters[(k - nc) / 2].out
+        };
+        &self.names[slot as usize]
+    }
+
     fn chatter(&self) -> EvalError {
         let names = self
             .comparators

@@ -89,6 +89,20 @@ pub enum RunError {
     /// The run would exceed the resource budget; nothing was started.
     #[error(transparent)]
     Budget(#[from] anacomp_guard::BudgetError),
+    /// A switching element that flips without end at one instant: a
+    /// sliding mode (Zeno), which the ideal element cannot follow.
+    #[error(
+        "at t = {time:.6} s `{element}` switches back and forth without end ({flips} flips \
+         within {window:e} s): its own output, through an integrator, holds its input at the \
+         threshold (a sliding mode), which an ideal relay cannot follow; give the comparator a \
+         hysteresis band (a real relay has one), or drive it through a filter"
+    )]
+    Sliding {
+        time: f64,
+        element: String,
+        flips: usize,
+        window: f64,
+    },
     /// Ctrl-C while the caller cooperates (see `anacomp_guard::cancel`).
     #[error("interrupted at t = {time:.6} s")]
     Interrupted { time: f64 },
@@ -186,7 +200,15 @@ pub(crate) struct RunLoop<'p> {
     watch: Watch,
     steps: usize,
     halted: Option<(f64, String)>,
+    /// Where the current burst of events began (machine s) and how many it
+    /// has had: a sliding mode is an unbounded burst at one instant.
+    burst: (f64, usize),
 }
+
+/// A burst of events is a sliding mode past this many flips within
+/// [`BURST_WINDOW`] (relative to max(1, |t|)).
+const BURST_FLIPS: usize = 10_000;
+const BURST_WINDOW: f64 = 1e-9;
 
 impl<'p> RunLoop<'p> {
     /// The run's settings checked and its buffers allocated.
@@ -229,6 +251,7 @@ impl<'p> RunLoop<'p> {
             watch: Watch::new(prog, net.machine.overload),
             steps: 0,
             halted: None,
+            burst: (f64::NEG_INFINITY, 0),
         })
     }
 
@@ -391,6 +414,19 @@ impl<'p> RunLoop<'p> {
             return Ok(Flow::Halted);
         }
         if let Stop::Event(e) = stop {
+            let window = BURST_WINDOW * self.t.abs().max(1.0);
+            if self.t - self.burst.0 > window {
+                self.burst = (self.t, 0);
+            }
+            self.burst.1 += 1;
+            if self.burst.1 > BURST_FLIPS {
+                return Err(RunError::Sliding {
+                    time: self.t / self.ts,
+                    element: self.prog.event_element(e.index).to_string(),
+                    flips: self.burst.1,
+                    window: window / self.ts,
+                });
+            }
             // A switch flips at the end of this step: the right-hand side
             // changes there, so the stepper starts afresh, and the watch
             // sees the outputs the flip moved at the same instant.

@@ -686,3 +686,24 @@ fn a_recording_puts_the_channels_on_paper_in_physical_units() {
         .iter()
         .all(|c| c.units == "MU" && c.scale == 1.0));
 }
+
+/// x' = −sgn x from 0.5: x reaches 0 at t = 0.5 s, where the ideal relay
+/// would have to chatter without end (a sliding mode). The run stops there
+/// with an error that names the comparator, in bounded work, for both solvers.
+#[test]
+fn a_sliding_mode_is_an_error_not_a_hang() {
+    let body = "elements:\n  - {id: X, kind: integrator, ic: 0.5, inputs: [{from: C}]}\n  - {id: C, kind: comparator, inputs: [{from: X}]}\n";
+    for integ in [
+        Solver::rk4(1e-3).unwrap(),
+        Solver::dopri5(1e-8, 1e-10).unwrap(),
+    ] {
+        let (n, p) = build(body);
+        let e = run(&n, &p, &all(integ, 2.0)).unwrap_err();
+        let msg = e.to_string();
+        let crate::RunError::Sliding { time, .. } = e else {
+            panic!("{integ:?}: {msg}");
+        };
+        assert!(msg.contains("`C`") && msg.contains("sliding mode"), "{msg}");
+        assert!((time - 0.5).abs() < 1e-6, "{integ:?}: at {time} (want 0.5)");
+    }
+}

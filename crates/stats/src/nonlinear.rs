@@ -55,11 +55,13 @@ pub fn role(kind: &Part, of: impl Fn(ElementId) -> Role, is_input: bool) -> (Rol
         // adjoint's rule 4); a product of two signals is nonlinear.
         Part::Multiplier { a, b } => match (of(*a), of(*b)) {
             (Role::Clock, r) | (r, Role::Clock) => (r, false),
-            _ => (Role::Nonlinear, true),
+            (Role::Linear | Role::Nonlinear, Role::Linear | Role::Nonlinear) => {
+                (Role::Nonlinear, true)
+            }
         },
         Part::Function { input, .. } => match of(*input) {
             Role::Clock => (Role::Clock, false),
-            _ => (Role::Nonlinear, true),
+            Role::Linear | Role::Nonlinear => (Role::Nonlinear, true),
         },
         // A comparator or limiter of a signal is nonlinear
         // ([`Part::characteristic`] gives its levels, band and clamp).
@@ -939,14 +941,14 @@ impl StatLin {
             return None;
         };
         [(x, y), (y, x)].into_iter().find_map(|(sw, cmp)| {
-            match (&self.cone.elements[sw].part, &self.cone.elements[cmp].part) {
-                (Part::Switch { control, a, b }, Part::Comparator { .. })
-                    if control.index() == cmp && a.index() != cmp && b.index() != cmp =>
-                {
-                    Some((sw, cmp, a.index(), b.index()))
-                }
-                _ => None,
-            }
+            let Part::Switch { control, a, b } = self.cone.elements[sw].part else {
+                return None;
+            };
+            let driven = control.index() == cmp
+                && matches!(self.cone.elements[cmp].part, Part::Comparator { .. })
+                && a.index() != cmp
+                && b.index() != cmp;
+            driven.then_some((sw, cmp, a.index(), b.index()))
         })
     }
 
