@@ -93,7 +93,7 @@ pub enum RunError {
     /// sliding mode (Zeno), which the ideal element cannot follow.
     #[error(
         "at t = {time:.6} s `{element}` switches back and forth without end ({flips} flips \
-         within {window:e} s): its own output, through an integrator, holds its input at the \
+         within {window:.1e} s): its own output, through an integrator, holds its input at the \
          threshold (a sliding mode), which an ideal relay cannot follow; give the comparator a \
          hysteresis band (a real relay has one), or drive it through a filter"
     )]
