@@ -1445,12 +1445,10 @@ mod tests {
                 rule.mean,
                 moment(3)
             );
-            for i in 0..3 {
+            for (i, (g, want)) in got.iter().zip(n.iter()).enumerate() {
                 assert!(
-                    (got[i] - n[i]).abs() <= 1e-6 * n[i].abs().max(1e-3),
-                    "gain {i}: {} against the quadrature {}",
-                    got[i],
-                    n[i]
+                    (g - want).abs() <= 1e-6 * want.abs().max(1e-3),
+                    "gain {i}: {g} against the quadrature {want}"
                 );
             }
             assert!((rule.mean - moment(3)).abs() < 1e-9);
