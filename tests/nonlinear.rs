@@ -352,11 +352,13 @@ fn loop_req(method: Estimator, runs: usize) -> StatsRequest {
 /// (Fokker–Planck), by the trapezoid rule on [−3, 3] (the density is below
 /// 1e-30 beyond): the exact answer for a first-order loop.
 fn fokker_planck_ms(v: impl Fn(f64) -> f64, q: f64) -> f64 {
-    let n = 60_000;
-    let h = 6.0 / n as f64;
+    // ±8: the relay's density e^{−4|x|} leaves 1e-12 of its second moment
+    // beyond (±3 left 2e-4, more than the 1e-6 asked of it).
+    let n = 160_000;
+    let h = 16.0 / n as f64;
     let (mut s0, mut s2) = (0.0, 0.0);
     for i in 0..=n {
-        let x = -3.0 + i as f64 * h;
+        let x = -8.0 + i as f64 * h;
         let w = (-2.0 * v(x) / q).exp() * if i == 0 || i == n { 0.5 } else { 1.0 };
         s0 += w;
         s2 += w * x * x;
