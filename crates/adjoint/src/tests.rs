@@ -119,13 +119,17 @@ pub(crate) fn direct_w(net: &Netlist, input: &str, output: &str, t1: f64, t2: f6
 
 const HEAD: &str = "title: t\nmachine: { preset: er1193 }\n";
 
+/// x' = −0.5·x − 0.8·u, u a noise input, x recorded.
+fn first_order() -> Netlist {
+    net_of(&format!(
+        "{HEAD}elements:\n  - {{id: U, kind: noise, intensity: 0, seed: 1}}\n  - {{id: X, kind: integrator, inputs: [{{from: PA}}, {{from: PB}}]}}\n  - {{id: PA, kind: pot, setting: 0.5, input: X}}\n  - {{id: PB, kind: pot, setting: 0.8, input: U}}\nrecorder:\n  channels: [{{signal: X}}]\n"
+    ))
+}
+
 #[test]
 fn first_order_system_has_the_analytic_weighting_function() {
     // x' = −0.5·x − 0.8·u: W(t2, t1) = −0.8·e^{−0.5 (t2 − t1)}.
-    let text = format!(
-        "{HEAD}elements:\n  - {{id: U, kind: noise, intensity: 0, seed: 1}}\n  - {{id: X, kind: integrator, inputs: [{{from: PA}}, {{from: PB}}]}}\n  - {{id: PA, kind: pot, setting: 0.5, input: X}}\n  - {{id: PB, kind: pot, setting: 0.8, input: U}}\nrecorder:\n  channels: [{{signal: X}}]\n"
-    );
-    let net = net_of(&text);
+    let net = first_order();
     let adj = adjoint(
         &net,
         &Request {
@@ -162,10 +166,7 @@ fn first_order_system_has_the_analytic_weighting_function() {
 fn the_step_response_is_the_integral_of_w_in_the_same_run() {
     // x' = −0.5·x − 0.8·u: a unit step at u from t2 − t̄ on gives
     // x(t2) = −1.6·(1 − e^{−0.5 t̄}).
-    let text = format!(
-        "{HEAD}elements:\n  - {{id: U, kind: noise, intensity: 0, seed: 1}}\n  - {{id: X, kind: integrator, inputs: [{{from: PA}}, {{from: PB}}]}}\n  - {{id: PA, kind: pot, setting: 0.5, input: X}}\n  - {{id: PB, kind: pot, setting: 0.8, input: U}}\nrecorder:\n  channels: [{{signal: X}}]\n"
-    );
-    let net = net_of(&text);
+    let net = first_order();
     let adj = adjoint(
         &net,
         &Request {
