@@ -614,7 +614,8 @@ fn ic_a_single_run_and_the_recorder_paper() {
             json!({"type": "variant", "seq": 5, "name": "stiff"}),
         )
         .await;
-        let r = next_reply(&mut ws, 10).await;
+        // The ack of seq 4 may come after the OP frame waited for above.
+        let r = reply_to(&mut ws, 5, 10).await;
         assert_eq!(r["code"], "variant", "{r}");
         send(
             &mut ws,

@@ -216,6 +216,22 @@ pub async fn next_reply(ws: &mut Ws, secs: u64) -> serde_json::Value {
     }
 }
 
+/// The reply to request `seq`: replies come in request order, but a frame
+/// the test waited for may have overtaken the reply before it, so the
+/// replies to earlier requests are skipped here.
+pub async fn reply_to(ws: &mut Ws, seq: u64, secs: u64) -> serde_json::Value {
+    loop {
+        let v = next_reply(ws, secs).await;
+        if v["seq"] == seq || v["type"] == "close" {
+            return v;
+        }
+        assert!(
+            v["seq"].as_u64().is_some_and(|s| s < seq),
+            "a reply out of order while waiting for {seq}: {v}"
+        );
+    }
+}
+
 /// Connects and says hello; returns the socket and the welcome.
 pub async fn open(p: &ConsoleProcess) -> (Ws, serde_json::Value) {
     let mut ws = ws_connect(p.port, &p.token, Some(&p.origin()))
