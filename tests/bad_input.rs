@@ -161,11 +161,21 @@ fn oversized_file_is_refused_before_parsing() {
     while s.len() < 5 * 1024 * 1024 {
         s.push_str("  - { id: R, kind: reference, value: 1 }   # padding padding padding\n");
     }
-    std::fs::write(&big, s).unwrap();
-    let (code, text, took) = run_check(dir.path(), "huge.yaml", &[]);
+    std::fs::write(&big, &s).unwrap();
+    let (code, text, took) = run_check(dir.path(), "huge.yaml", &["--max-patch-size", "4M"]);
     assert_eq!(code, 2, "{text}");
     assert!(text.contains("over the 4194304-byte limit"), "{text}");
+    assert!(text.contains("raise it with --max-patch-size 6M"), "{text}");
     assert!(took < Duration::from_secs(5));
+    // Past the default cap (32 MiB) without the flag, the same.
+    while s.len() < 33 * 1024 * 1024 {
+        s.push_str("  - { id: R, kind: reference, value: 1 }   # padding padding padding\n");
+    }
+    std::fs::write(&big, &s).unwrap();
+    let (code, text, _) = run_check(dir.path(), "huge.yaml", &[]);
+    assert_eq!(code, 2, "{text}");
+    assert!(text.contains("over the 33554432-byte limit"), "{text}");
+    assert!(text.contains("--max-patch-size 34M"), "{text}");
 }
 
 #[test]

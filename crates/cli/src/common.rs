@@ -107,14 +107,14 @@ pub fn load_patch(path: &Path, variant: Option<&str>) -> anyhow::Result<Patch> {
     let patch = if path.as_os_str() == "-" {
         use std::io::Read;
         let mut text = String::new();
+        let limit = anacomp_patch::max_patch_bytes();
         std::io::stdin()
-            .take(anacomp_patch::MAX_PATCH_BYTES + 1)
+            .take(limit + 1)
             .read_to_string(&mut text)
             .map_err(|e| InputError(format!("error: cannot read the patch from stdin: {e}")))?;
-        if text.len() as u64 > anacomp_patch::MAX_PATCH_BYTES {
+        if text.len() as u64 > limit {
             return Err(InputError(format!(
-                "error: the patch on stdin is larger than {} bytes",
-                anacomp_patch::MAX_PATCH_BYTES
+                "error: the patch on stdin is larger than {limit} bytes (raise the limit with --max-patch-size)"
             ))
             .into());
         }

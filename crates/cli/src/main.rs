@@ -52,6 +52,10 @@ struct Cli {
     /// The most points a sweep's grid may have.
     #[arg(long, global = true, value_name = "N", value_parser = anacomp_guard::parse_count)]
     max_points: Option<u64>,
+    /// The largest patch file that may be read (e.g. 64M; default 32M, about
+    /// 130,000 elements); the YAML parser's node budget scales with it.
+    #[arg(long, global = true, value_name = "SIZE", value_parser = anacomp_guard::parse_bytes)]
+    max_patch_size: Option<u64>,
 }
 
 #[derive(Subcommand)]
@@ -123,6 +127,7 @@ fn main() -> ExitCode {
         max_steps: cli.max_steps.unwrap_or(d.max_steps),
         max_memory: cli.max_memory.unwrap_or(d.max_memory),
         max_points: cli.max_points.unwrap_or(d.max_points),
+        max_patch_bytes: cli.max_patch_size.unwrap_or(d.max_patch_bytes),
     }
     .install();
     // Ctrl-C removes the temporary files in flight and exits 130; a Monte

@@ -21,6 +21,9 @@ pub enum Resource {
     Memory,
     /// Points of a sweep's grid.
     Points,
+    /// Bytes of one patch file, and with them the YAML parser's node and
+    /// event budgets, which scale with it.
+    PatchSize,
 }
 
 impl Resource {
@@ -30,6 +33,7 @@ impl Resource {
             Resource::Steps => "--max-steps",
             Resource::Memory => "--max-memory",
             Resource::Points => "--max-points",
+            Resource::PatchSize => "--max-patch-size",
         }
     }
 
@@ -38,13 +42,14 @@ impl Resource {
             Resource::Steps => "integration steps",
             Resource::Memory => "of memory",
             Resource::Points => "grid points",
+            Resource::PatchSize => "of patch text",
         }
     }
 
     /// `n` of this resource as a person reads it (`1.0e12`, `2.0 GiB`).
     pub fn show(self, n: f64) -> String {
         match self {
-            Resource::Memory => show_bytes(n),
+            Resource::Memory | Resource::PatchSize => show_bytes(n),
             Resource::Steps | Resource::Points => show_count(n),
         }
     }
@@ -56,6 +61,8 @@ pub struct Budget {
     pub max_steps: u64,
     pub max_memory: u64,
     pub max_points: u64,
+    /// The largest patch file, in bytes (`--max-patch-size`).
+    pub max_patch_bytes: u64,
 }
 
 impl Default for Budget {
@@ -82,7 +89,7 @@ pub struct BudgetError {
 
 fn suggest(r: Resource, need: f64) -> String {
     match r {
-        Resource::Memory => {
+        Resource::Memory | Resource::PatchSize => {
             // A round number of MiB above the need.
             let mib = (need / (1u64 << 20) as f64).ceil().max(1.0);
             if mib.is_finite() && mib < 1e15 {
@@ -107,15 +114,21 @@ impl BudgetError {
 static STEPS: AtomicU64 = AtomicU64::new(Budget::DEFAULT.max_steps);
 static MEMORY: AtomicU64 = AtomicU64::new(Budget::DEFAULT.max_memory);
 static POINTS: AtomicU64 = AtomicU64::new(Budget::DEFAULT.max_points);
+static PATCH_BYTES: AtomicU64 = AtomicU64::new(Budget::DEFAULT.max_patch_bytes);
 
 impl Budget {
     /// About five minutes of a Figure 16-sized patch on two cores, 1 GiB,
     /// and 10⁵ grid points: far above every study the report made, far
-    /// below what would abort or hang the machine.
+    /// below what would abort or hang the machine. A patch file of at most
+    /// 32 MiB: about 130,000 elements written as the shipped patchboards
+    /// are (Figure 16 is 40 KiB), whose load, validation and compilation
+    /// hold about 10 bytes of memory per byte of text
+    /// (docs/performance.md, "Large patches").
     pub const DEFAULT: Budget = Budget {
         max_steps: 2_000_000_000,
         max_memory: 1 << 30,
         max_points: 100_000,
+        max_patch_bytes: 32 << 20,
     };
 
     /// The budget in force.
@@ -124,6 +137,7 @@ impl Budget {
             max_steps: STEPS.load(Ordering::Relaxed),
             max_memory: MEMORY.load(Ordering::Relaxed),
             max_points: POINTS.load(Ordering::Relaxed),
+            max_patch_bytes: PATCH_BYTES.load(Ordering::Relaxed),
         }
     }
 
@@ -132,6 +146,7 @@ impl Budget {
         STEPS.store(self.max_steps, Ordering::Relaxed);
         MEMORY.store(self.max_memory, Ordering::Relaxed);
         POINTS.store(self.max_points, Ordering::Relaxed);
+        PATCH_BYTES.store(self.max_patch_bytes, Ordering::Relaxed);
     }
 
     pub fn limit(&self, r: Resource) -> u64 {
@@ -139,6 +154,7 @@ impl Budget {
             Resource::Steps => self.max_steps,
             Resource::Memory => self.max_memory,
             Resource::Points => self.max_points,
+            Resource::PatchSize => self.max_patch_bytes,
         }
     }
 

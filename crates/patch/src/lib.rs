@@ -14,7 +14,9 @@ mod variant;
 mod yaml;
 
 pub use diagnostic::{Diagnostic, Loc, Severity, SourceFile};
-pub use load::{load_file, load_str, to_yaml, LoadError, ParseError, Patch, MAX_PATCH_BYTES};
+pub use load::{
+    load_file, load_str, max_patch_bytes, to_yaml, LoadError, ParseError, Patch, MAX_PATCH_BYTES,
+};
 pub use machine::{MachineProfile, PRESETS};
 pub use model::*;
 pub use variant::{VariantError, VariantSummary};

@@ -8,9 +8,33 @@ use crate::diagnostic::{Diagnostic, Loc, SourceFile};
 use crate::model::PatchFile;
 use crate::spelling::nearest;
 
-/// Patch files are a few kilobytes; anything past this is refused before
-/// parsing so a wrong file (a trace dump, a binary) cannot eat memory.
-pub const MAX_PATCH_BYTES: u64 = 4 * 1024 * 1024;
+/// The default cap on a patch file (`--max-patch-size`): anything past it is
+/// refused before parsing, so a wrong file (a trace dump, a binary) cannot
+/// eat memory. The patchboards of the report are a few kilobytes; a
+/// generated patch of 100,000 elements is about 24 MiB.
+pub const MAX_PATCH_BYTES: u64 = anacomp_guard::Budget::DEFAULT.max_patch_bytes;
+
+/// The cap in force: the process's budget (the command line's
+/// `--max-patch-size`, else [`MAX_PATCH_BYTES`]).
+pub fn max_patch_bytes() -> u64 {
+    anacomp_guard::Budget::current().max_patch_bytes
+}
+
+/// The parser's budget for a text of at most `limit` bytes. Nodes and
+/// events scale with the cap: written out, a node takes at least two bytes
+/// of text (`a,`) and an event one, so for a file without aliases the byte
+/// cap is the limit that binds. What aliases may expand (a small file into
+/// millions of nodes) keeps the parser's fixed limits on aliases, anchors
+/// and replayed events, which do not grow with the cap.
+fn yaml_budget(limit: u64) -> serde_saphyr::Budget {
+    let d = serde_saphyr::Budget::default();
+    let limit = usize::try_from(limit).unwrap_or(usize::MAX);
+    let mut b = d.clone();
+    b.max_nodes = d.max_nodes.max(limit / 2);
+    b.max_events = d.max_events.max(limit);
+    b.max_total_scalar_bytes = d.max_total_scalar_bytes.max(limit);
+    b
+}
 
 /// A parsed patch and the text it came from.
 #[derive(Debug, Clone)]
@@ -29,8 +53,9 @@ pub enum LoadError {
     },
     #[error(
         "{path}: {}, over the {limit}-byte limit for a patch file \
-         (a patchboard is a few kilobytes; is this the right file?)",
-        match size { Some(s) => format!("the file is {s} bytes"), None => "the file is longer than that".into() }
+         (raise it with --max-patch-size {}; a patchboard is a few kilobytes: is this the right file?)",
+        match size { Some(s) => format!("the file is {s} bytes"), None => "the file is longer than that".into() },
+        suggest_size(*size, *limit)
     )]
     TooLarge {
         path: String,
@@ -66,13 +91,20 @@ impl LoadError {
     }
 }
 
-/// Reads and parses a patch file from disk: at most [`MAX_PATCH_BYTES`]
+/// A round `--max-patch-size` that holds a file of `size` bytes (for a file
+/// of unknown length, twice the limit).
+fn suggest_size(size: Option<u64>, limit: u64) -> String {
+    let need = size.unwrap_or(limit.saturating_mul(2));
+    format!("{}M", need.div_ceil(1 << 20).max(1))
+}
+
+/// Reads and parses a patch file from disk: at most [`max_patch_bytes`]
 /// (a device or a pipe is read up to the cap; a directory is refused), and
 /// the file becomes an input of the process that no output may replace.
 pub fn load_file(path: &Path) -> Result<Patch, LoadError> {
     let name = path.display().to_string();
     let bytes =
-        anacomp_guard::read_capped(path, MAX_PATCH_BYTES, "patch file").map_err(|e| match e {
+        anacomp_guard::read_capped(path, max_patch_bytes(), "patch file").map_err(|e| match e {
             anacomp_guard::ReadError::TooLarge { size, limit, .. } => LoadError::TooLarge {
                 path: name.clone(),
                 size,
@@ -117,11 +149,12 @@ pub fn load_file(path: &Path) -> Result<Patch, LoadError> {
 pub fn load_str(name: &str, text: &str) -> Result<Patch, LoadError> {
     let file = SourceFile::new(name, text);
     let fail = |diagnostic: Diagnostic| LoadError::parse(file.clone(), diagnostic);
-    if text.len() as u64 > MAX_PATCH_BYTES {
+    let limit = max_patch_bytes();
+    if text.len() as u64 > limit {
         return Err(LoadError::TooLarge {
             path: name.to_string(),
             size: Some(text.len() as u64),
-            limit: MAX_PATCH_BYTES,
+            limit,
         });
     }
     let meaningful = text
@@ -134,7 +167,7 @@ pub fn load_str(name: &str, text: &str) -> Result<Patch, LoadError> {
                 .hint("a patch needs at least `title`, `machine` and `elements`; see docs/patch-format.md"),
         ));
     }
-    let options = serde_saphyr::options! { with_snippet: false };
+    let options = serde_saphyr::options! { with_snippet: false, budget: Some(yaml_budget(limit)) };
     match serde_saphyr::from_str_with_options::<PatchFile>(text, options) {
         Ok(patch) => Ok(Patch {
             source: file.clone(),
@@ -178,7 +211,7 @@ fn classify(e: &serde_saphyr::Error) -> Diagnostic {
             format!("the YAML is too expensive to expand: {msg}"),
             loc,
         )
-        .hint("patch files have no use for deep alias chains; write the elements out")
+        .hint("patch files have no use for deep alias chains; write the elements out (the budget of a patch without aliases grows with --max-patch-size)")
     } else if msg.starts_with("duplicate mapping key") {
         let key = msg
             .trim_start_matches("duplicate mapping key:")

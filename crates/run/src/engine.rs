@@ -155,7 +155,32 @@ pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunE
 /// seconds.
 struct NoiseClock {
     clock: f64,
+    /// Some generator is audible ([`audible_noise`]): its ticks are
+    /// discontinuities that end a step. Otherwise every held value is
+    /// constant or unseen, and a tick must not pin the step.
     noisy: bool,
+}
+
+/// Whether some noise generator can change what the run computes or
+/// records: its intensity is not zero, and an element reads it (in OP or
+/// IC mode) or it is recorded. A generator of intensity 0 holds 0 at every
+/// tick; one that nothing reads or records changes nothing but its own
+/// unseen slot.
+fn audible_noise(net: &Netlist, recorded: &[u32]) -> bool {
+    let loud: Vec<bool> = net
+        .elements
+        .iter()
+        .map(|e| matches!(e.part, anacomp_netlist::Part::Noise { intensity, .. } if intensity != 0.0))
+        .collect();
+    if !loud.contains(&true) {
+        return false;
+    }
+    let read = |id: anacomp_netlist::ElementId| loud[id.index()];
+    recorded.iter().any(|&s| loud[s as usize])
+        || net
+            .elements
+            .iter()
+            .any(|e| e.part.sources().into_iter().any(read) || e.part.ic_source().is_some_and(read))
 }
 
 impl NoiseClock {
@@ -230,7 +255,8 @@ impl<'p> RunLoop<'p> {
             Record::Slots(s) => s.clone(),
             Record::Recorder => crate::recorded_slots(net),
         };
-        check_budget(net, prog, opts, &modes, sample, slots.len())?;
+        let noisy = audible_noise(net, &slots);
+        check_budget(net, opts, &modes, sample, slots.len(), noisy)?;
         let n = prog.n_states();
         Ok(RunLoop {
             prog,
@@ -240,7 +266,7 @@ impl<'p> RunLoop<'p> {
             t_total,
             noise: NoiseClock {
                 clock: cfg.noise_clock,
-                noisy: prog.has_noise(),
+                noisy,
             },
             m: Machine::new(prog),
             ws_s: prog.new_workspace(),
@@ -621,11 +647,11 @@ impl<'p> RunLoop<'p> {
 /// floor, and the interrupt check bounds the rest.
 fn check_budget(
     net: &Netlist,
-    prog: &Program,
     opts: &RunOptions,
     modes: &[ModeSegment],
     sample: f64,
     n_slots: usize,
+    noisy: bool,
 ) -> Result<(), RunError> {
     let budget = anacomp_guard::Budget::current();
     let ts = net.run.time_scale;
@@ -640,7 +666,7 @@ fn check_budget(
         Some(dt) => t_op / dt,
         None => 0.0,
     };
-    if prog.has_noise() {
+    if noisy {
         steps = steps.max(t_op / net.run.noise_clock);
     }
     let what = match solver.settings().rk4_step() {
