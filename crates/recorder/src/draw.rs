@@ -66,22 +66,132 @@ pub(crate) fn render_rgb(
 
 /// Encodes a packed RGB8 buffer (as returned by the render functions) to PNG
 /// bytes, so callers can write the image atomically themselves.
+///
+/// The encoder is written for charts, which are mostly flat paper, ruled
+/// lines and thin traces: each row is filtered with Up (the difference from
+/// the row above) or Sub (from the pixel to the left), whichever leaves more
+/// zero bytes, and the filtered rows are compressed by `fdeflate`, whose
+/// fixed code is built for long runs of zeros. On Figure 16's strip chart
+/// that is a fifth of the instructions of the `png` crate's adaptive filter
+/// (which tries five filters on every row) at a similar file size
+/// (docs/performance.md, "Whole process").
 pub fn encode_png(rgb: &[u8], width: u32, height: u32) -> Result<Vec<u8>, RecorderError> {
-    use image::ImageEncoder;
-    if rgb.len() != width as usize * height as usize * 3 {
+    encode_png_in_place(&mut rgb.to_vec(), width, height)
+}
+
+/// [`encode_png`], filtering the rows in `rgb` itself (which is left
+/// filtered): the charts are several megabytes, and a second buffer of that
+/// size costs more in page faults than the filter costs in work.
+pub(crate) fn encode_png_in_place(
+    rgb: &mut [u8],
+    width: u32,
+    height: u32,
+) -> Result<Vec<u8>, RecorderError> {
+    let (w, h) = (width as usize, height as usize);
+    if rgb.len() != w * h * 3 {
         return Err(RecorderError::Render {
             message: format!(
                 "RGB buffer has {} bytes, expected {} for {width}x{height}",
                 rgb.len(),
-                width as usize * height as usize * 3
+                w * h * 3
             ),
         });
     }
-    let mut out = Vec::new();
-    image::codecs::png::PngEncoder::new(&mut out)
-        .write_image(rgb, width, height, image::ColorType::Rgb8)
-        .map_err(plot_err)?;
+    if w == 0 || h == 0 {
+        return Err(RecorderError::Render {
+            message: format!("image size {width}x{height} has no pixels"),
+        });
+    }
+    let stride = w * 3;
+    // Bottom up, so that the row above is still unfiltered when a row is.
+    let mut kinds = vec![0u8; h];
+    let mut copy = vec![0u8; stride];
+    for y in (0..h).rev() {
+        let (upper, lower) = rgb.split_at_mut(y * stride);
+        let row = &mut lower[..stride];
+        let above: &[u8] = if y == 0 { &[] } else { &upper[(y - 1) * stride..] };
+        let same_up = if y == 0 {
+            row.iter().filter(|&&b| b == 0).count()
+        } else {
+            same(row, above)
+        };
+        let same_left = same(&row[3..], &row[..stride - 3]) + row[..3].iter().filter(|&&b| b == 0).count();
+        if same_up >= same_left {
+            kinds[y] = 2;
+            if y > 0 {
+                copy.copy_from_slice(row);
+                difference(row, &copy, above);
+            }
+        } else {
+            kinds[y] = 1;
+            copy.copy_from_slice(row);
+            difference(&mut row[3..], &copy[3..], &copy[..stride - 3]);
+        }
+    }
+    let deflate = |rgb: &[u8]| -> std::io::Result<Vec<u8>> {
+        let mut z = fdeflate::Compressor::new(Vec::with_capacity(rgb.len() / 16))?;
+        for (kind, row) in kinds.iter().zip(rgb.chunks_exact(stride)) {
+            z.write_data(std::slice::from_ref(kind))?;
+            z.write_data(row)?;
+        }
+        z.finish()
+    };
+    let idat = deflate(rgb).map_err(plot_err)?;
+    let mut out = Vec::with_capacity(idat.len() + 64);
+    out.extend_from_slice(b"\x89PNG\r\n\x1a\n");
+    let mut ihdr = Vec::with_capacity(13);
+    ihdr.extend_from_slice(&width.to_be_bytes());
+    ihdr.extend_from_slice(&height.to_be_bytes());
+    // 8 bits per sample, colour type 2 (RGB), deflate, adaptive filtering, no interlace.
+    ihdr.extend_from_slice(&[8, 2, 0, 0, 0]);
+    chunk(&mut out, b"IHDR", &ihdr)?;
+    chunk(&mut out, b"IDAT", &idat)?;
+    chunk(&mut out, b"IEND", &[])?;
     Ok(out)
+}
+
+/// How many bytes of `a` equal those of `b`, 32 at a time (so that the
+/// compiler keeps it in vector registers).
+fn same(a: &[u8], b: &[u8]) -> usize {
+    let (ca, cb) = (a.chunks_exact(32), b.chunks_exact(32));
+    let tail: usize = ca
+        .remainder()
+        .iter()
+        .zip(cb.remainder())
+        .filter(|(x, y)| x == y)
+        .count();
+    ca.zip(cb)
+        .map(|(x, y)| {
+            let mut n = 0u8;
+            for i in 0..32 {
+                n += (x[i] == y[i]) as u8;
+            }
+            n as usize
+        })
+        .sum::<usize>()
+        + tail
+}
+
+/// `out = a − b`, bytewise modulo 256 (a PNG filter).
+fn difference(out: &mut [u8], a: &[u8], b: &[u8]) {
+    for ((o, x), y) in out.iter_mut().zip(a).zip(b) {
+        *o = x.wrapping_sub(*y);
+    }
+}
+
+/// One PNG chunk: length, type, data, CRC of type and data.
+fn chunk(out: &mut Vec<u8>, kind: &[u8; 4], data: &[u8]) -> Result<(), RecorderError> {
+    let len = u32::try_from(data.len()).map_err(|_| RecorderError::Render {
+        message: format!("a PNG chunk of {} bytes is over the format's 4 GiB", data.len()),
+    })?;
+    out.extend_from_slice(&len.to_be_bytes());
+    out.extend_from_slice(kind);
+    out.extend_from_slice(data);
+    let mut crc = crc32fast::Hasher::new();
+    crc.update(kind);
+    crc.update(data);
+    out.extend_from_slice(&crc.finalize().to_be_bytes());
+    Ok(())
 }
 
 /// Text style in the embedded font.
@@ -318,6 +428,39 @@ pub(crate) fn fill_rect(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The encoder's PNG decodes, with an independent decoder, to the very
+    /// pixels it was given: flat areas, rules, a gradient and noise, so that
+    /// both filters and the first row and column are exercised.
+    #[test]
+    fn png_round_trips_through_an_independent_decoder() {
+        for (w, h) in [(1u32, 1u32), (2, 3), (97, 41), (300, 200)] {
+            let mut rgb = vec![0u8; (w * h * 3) as usize];
+            let mut x: u32 = 12345;
+            for (i, px) in rgb.chunks_mut(3).enumerate() {
+                let (c, r) = (i as u32 % w, i as u32 / w);
+                x = x.wrapping_mul(1_103_515_245).wrapping_add(12_345);
+                let v: [u8; 3] = if r % 7 == 0 {
+                    [216, 170, 130]
+                } else if c % 11 == 0 {
+                    [(r * 3) as u8, 10, 200]
+                } else if (c + r) % 13 < 2 {
+                    [(x >> 16) as u8, (x >> 8) as u8, x as u8]
+                } else {
+                    [254, 250, 236]
+                };
+                px.copy_from_slice(&v);
+            }
+            let png = encode_png(&rgb, w, h).unwrap();
+            let img = image::load_from_memory_with_format(&png, image::ImageFormat::Png)
+                .unwrap_or_else(|e| panic!("{w}x{h}: {e}"))
+                .to_rgb8();
+            assert_eq!((img.width(), img.height()), (w, h));
+            assert!(img.as_raw() == &rgb, "{w}x{h}: decoded pixels differ");
+        }
+        assert!(encode_png(&[], 0, 0).is_err());
+        assert!(encode_png(&[0; 5], 1, 2).is_err());
+    }
 
     #[test]
     fn combining_accents_are_split_off_their_letter() {

@@ -11,7 +11,7 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::HPos;
 
 use crate::draw::{
-    cap_height, encode_png, fill_rect, fit_label, line, pen, plot_err, put_text, put_text_mid,
+    cap_height, encode_png_in_place, fill_rect, fit_label, line, pen, plot_err, put_text, put_text_mid,
     render_rgb, text_width, Canvas, ALARM_RED, INK, INK_SOFT,
 };
 use crate::scale::{fmt_num, fmt_tick, minor_count, nice_step, ticks};
@@ -102,8 +102,8 @@ pub fn write_strip_chart(path: &Path, chart: &StripChart) -> Result<(), Recorder
             ),
         )
         .map_err(|e| e.hint("record fewer channels (a recorder: section) or skip the chart"))?;
-    let rgb = render_strip_chart_rgb(chart, w, h).map_err(|e| e.at_path(path))?;
-    let png = encode_png(&rgb, w, h).map_err(|e| e.at_path(path))?;
+    let mut rgb = render_strip_chart_rgb(chart, w, h).map_err(|e| e.at_path(path))?;
+    let png = encode_png_in_place(&mut rgb, w, h).map_err(|e| e.at_path(path))?;
     write_atomic(path, &png)
 }
 

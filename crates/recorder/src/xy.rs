@@ -14,7 +14,7 @@ use plotters_backend::BackendCoord;
 use plotters_backend::DrawingErrorKind;
 
 use crate::draw::{
-    encode_png, fill_rect, fit_label, line, pen, plot_err, put_text, put_text_mid, render_rgb,
+    encode_png_in_place, fill_rect, fit_label, line, pen, plot_err, put_text, put_text_mid, render_rgb,
     text_width, Canvas, INK,
 };
 use crate::font::FAMILY;
@@ -132,8 +132,8 @@ pub fn write_xy_plot(path: &Path, plot: &XyPlot) -> Result<(), RecorderError> {
 /// panel and 300 px more for each further one.
 pub fn write_xy_panels(path: &Path, plot: &XyPanels) -> Result<(), RecorderError> {
     let (w, h) = panels_size(plot);
-    let (rgb, _) = render_xy_panels(plot, w, h).map_err(|e| e.at_path(path))?;
-    let png = encode_png(&rgb, w, h).map_err(|e| e.at_path(path))?;
+    let (mut rgb, _) = render_xy_panels(plot, w, h).map_err(|e| e.at_path(path))?;
+    let png = encode_png_in_place(&mut rgb, w, h).map_err(|e| e.at_path(path))?;
     write_atomic(path, &png)
 }
 
