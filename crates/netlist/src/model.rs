@@ -505,6 +505,16 @@ pub enum Edge {
     Ic,
 }
 
+/// Elements compared by every [`Netlist::find`] of the process so far.
+static NAME_SCAN_WORK: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+
+/// The work of name lookups so far (elements compared, over every
+/// [`Netlist::find`] of the process): the large-patch test measures a
+/// pipeline's lookups with it, since one scan per element is quadratic.
+pub fn name_scan_work() -> u64 {
+    NAME_SCAN_WORK.load(std::sync::atomic::Ordering::Relaxed)
+}
+
 impl Netlist {
     pub fn element(&self, id: ElementId) -> &Element {
         &self.elements[id.index()]
@@ -520,11 +530,13 @@ impl Netlist {
     }
 
     /// Looks an element up by name (a linear scan: for set-up code, not loops).
+    /// The elements it compares are counted ([`name_scan_work`]), so that a
+    /// test can show that no stage calls it once per element.
     pub fn find(&self, name: &str) -> Option<ElementId> {
-        self.elements
-            .iter()
-            .position(|e| e.name == name)
-            .map(|i| ElementId(i as u32))
+        let at = self.elements.iter().position(|e| e.name == name);
+        let scanned = at.map_or(self.elements.len(), |i| i + 1);
+        NAME_SCAN_WORK.fetch_add(scanned as u64, std::sync::atomic::Ordering::Relaxed);
+        at.map(|i| ElementId(i as u32))
     }
 
     pub fn node(&self, id: ElementId) -> NodeIndex {

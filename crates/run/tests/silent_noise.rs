@@ -61,16 +61,18 @@ fn figure16_default_run_takes_the_steps_its_dynamics_need() {
     let tight = Solver::dopri5(1e-12, 1e-15).unwrap();
     let reference = run(&net, &prog, &all(Some(tight))).unwrap();
     let (d, at) = worst(&default, &reference);
+    eprintln!("default run: {} steps; vs dopri5 rtol 1e-12: {d:e} of the peak at {at}", default.stats.steps);
     assert!(
-        d < 1e-7,
-        "default run vs dopri5 rtol 1e-12: {d:e} of the peak at {at} (tolerance 1e-7 of each trace's peak)"
+        d < 1e-8,
+        "default run vs dopri5 rtol 1e-12: {d:e} of the peak at {at} (tolerance 1e-8 of each trace's peak)"
     );
     // And RK4 at 1e-4 s, an independent method.
     let rk4 = run(&net, &prog, &all(Some(Solver::rk4(1e-4).unwrap()))).unwrap();
     let (d, at) = worst(&default, &rk4);
+    eprintln!("vs RK4 1e-4: {d:e} of the peak at {at}");
     assert!(
-        d < 1e-7,
-        "default run vs RK4 1e-4: {d:e} of the peak at {at} (tolerance 1e-7 of each trace's peak)"
+        d < 1e-8,
+        "default run vs RK4 1e-4: {d:e} of the peak at {at} (tolerance 1e-8 of each trace's peak)"
     );
 }
 
@@ -95,8 +97,8 @@ fn steps_of(extra: &str, record: Record) -> Run {
 fn only_an_audible_generator_pins_the_step() {
     let silent = "  - {id: W, kind: noise, intensity: 0, seed: 3}\n  - {id: PW, kind: pot, setting: 0.5, input: W}\n";
     let loud = "  - {id: W, kind: noise, intensity: 0.01, seed: 3}\n  - {id: PW, kind: pot, setting: 0.5, input: W}\n";
-    // A loud generator that nothing reads: PW reads a reference of 0 instead.
-    let unread = "  - {id: W, kind: noise, intensity: 0.01, seed: 3}\n  - {id: Z, kind: reference, value: 0}\n  - {id: PW, kind: pot, setting: 0.5, input: Z}\n";
+    // A loud generator that nothing reads: PW reads a reference, set to 0.
+    let unread = "  - {id: W, kind: noise, intensity: 0.01, seed: 3}\n  - {id: Z, kind: reference, value: 1}\n  - {id: PW, kind: pot, setting: 0, input: Z}\n";
     let s = steps_of(silent, Record::All);
     let l = steps_of(loud, Record::All);
     let u = steps_of(unread, Record::Channels);
