@@ -1,5 +1,6 @@
 //! `anacomp check`: validation only, of the board and of every named variant.
 
+use std::borrow::Cow;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -31,10 +32,12 @@ pub fn main(a: CheckArgs) -> anyhow::Result<ExitCode> {
     if !section.is_empty() {
         return Err(InputError(file.source.render_all(&section)).into());
     }
-    let boards: Vec<(Option<&str>, Patch)> = match a.variant.name() {
-        Some(v) => vec![(Some(v), common::load_patch(&a.patch, Some(v))?)],
+    // The board itself is borrowed, not copied: a large patch is most of
+    // the command's memory.
+    let boards: Vec<(Option<&str>, Cow<Patch>)> = match a.variant.name() {
+        Some(v) => vec![(Some(v), Cow::Owned(common::load_patch(&a.patch, Some(v))?))],
         None => {
-            let mut b = vec![(None, file.clone())];
+            let mut b = vec![(None, Cow::Borrowed(&file))];
             for v in file.variant_names() {
                 let p = file.variant(v).map_err(|e| {
                     InputError(format!(
@@ -42,7 +45,7 @@ pub fn main(a: CheckArgs) -> anyhow::Result<ExitCode> {
                         a.patch.display()
                     ))
                 })?;
-                b.push((Some(v), p));
+                b.push((Some(v), Cow::Owned(p)));
             }
             b
         }
