@@ -123,7 +123,15 @@ fn compare_json(
         (Value::Number(a), Value::Number(b)) => {
             let (a, b) = (a.as_f64().unwrap(), b.as_f64().unwrap());
             let d = (a - b).abs();
-            if d.is_nan() || d > TOL * b.abs().max(1e-300) {
+            // An instant is compared on the run's scale, seconds: a peak at
+            // 0.02 s located 4e-14 s later by a step that rounded otherwise is
+            // the same peak.
+            let scale = if path.ends_with("time") {
+                b.abs().max(1.0)
+            } else {
+                b.abs().max(1e-300)
+            };
+            if d.is_nan() || d > TOL * scale {
                 bad.push(format!("{name}: {path} is {a:e}, recorded {b:e}"));
             }
         }

@@ -211,6 +211,7 @@ pub fn main(a: RunArgs) -> anyhow::Result<ExitCode> {
         halt_on_overload: a.halt_on_overload,
         record: Record::Recorder,
         progress,
+        ..RunOptions::default()
     };
     let run = anacomp_run::run(net, &prog, &opts);
     drop(bar);

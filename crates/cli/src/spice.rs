@@ -271,9 +271,8 @@ pub fn main(a: SpiceArgs) -> anyhow::Result<ExitCode> {
             solver: Some(Solver::dopri5(1e-10, 1e-12)?),
             until: None,
             sample: None,
-            halt_on_overload: false,
             record: Record::Slots(save.iter().map(|s| s.0).collect()),
-            progress: anacomp_guard::Progress::none(),
+            ..RunOptions::default()
         },
     )
     .with_context(|| format!("running {}", a.patch.display()))?;

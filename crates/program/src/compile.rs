@@ -1,5 +1,6 @@
 //! Lowering a netlist to the tape.
 
+use crate::linear::FoldedOp;
 use anacomp_netlist::{ElementId, Ic, Netlist, Part};
 use anacomp_patch::Diagnostic;
 use petgraph::algo::tarjan_scc;
@@ -176,6 +177,24 @@ pub struct Program {
     /// Every computed slot the same way, for evaluations that need all values:
     /// (slot, row end) and the entries.
     pub(crate) fast_values: Option<(Vec<SlotEnd>, Vec<Entry>)>,
+    /// The nonlinear columns both fast paths read, computed first, in order:
+    /// their ops and the rows of their operands.
+    pub(crate) fast_nl: (Vec<NlStep>, Vec<Entry>),
+}
+
+/// A nonlinear column of the fast paths: its operands' rows as ranges of
+/// the entries.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum NlStep {
+    Mul {
+        a: (u32, u32),
+        b: (u32, u32),
+    },
+    Fun {
+        src: (u32, u32),
+        start: u32,
+        end: u32,
+    },
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -500,34 +519,74 @@ impl Program {
             scratch_len,
             fast_derivs: None,
             fast_values: None,
+            fast_nl: (Vec::new(), Vec::new()),
         };
-        if let Some(lf) = prog.linear_form() {
-            let nnz: usize = lf.derivs.iter().map(|r| r.len()).sum();
-            // The tape costs about one dependent multiply-add per term; the matrix
-            // one independent multiply-add per entry, several in flight at once.
-            if nnz <= 4 * prog.terms.len() {
-                let mut ends = Vec::with_capacity(lf.derivs.len());
-                let mut entries = Vec::with_capacity(nnz);
-                for r in &lf.derivs {
-                    entries.extend_from_slice(r);
-                    ends.push(entries.len() as u32);
-                }
-                prog.fast_derivs = Some((ends, entries));
-            }
-            let computed = prog.evaluation_order();
-            let nnz_v: usize = computed.iter().map(|&s| lf.rows[s as usize].len()).sum();
-            if nnz_v <= 4 * prog.terms.len() {
-                let mut ends = Vec::with_capacity(computed.len());
-                let mut entries = Vec::with_capacity(nnz_v);
-                for &s in &computed {
-                    entries.extend_from_slice(&lf.rows[s as usize]);
-                    ends.push((s, entries.len() as u32));
-                }
-                prog.fast_values = Some((ends, entries));
-            }
+        if let Some(f) = prog.fold(true) {
+            prog.set_fast_paths(&f);
         }
         prog.check_indices();
         Ok(prog)
+    }
+
+    /// The folded form's rows as the evaluator's fast paths, each only when
+    /// its rows are no larger than the tape work they replace (the rows of a
+    /// chain of summers fill in). The tape costs about one dependent
+    /// multiply-add per term; a row one independent multiply-add per entry,
+    /// several in flight at once.
+    fn set_fast_paths(&mut self, f: &crate::linear::Folded) {
+        let work = 4 * (self.terms.len() + f.nl.len());
+        let mut nl_entries: Vec<Entry> = Vec::new();
+        let mut nl_steps = Vec::with_capacity(f.nl.len());
+        let push = |row: &[Entry], entries: &mut Vec<Entry>| {
+            let start = entries.len() as u32;
+            entries.extend_from_slice(row);
+            (start, entries.len() as u32)
+        };
+        for (_, op) in &f.nl {
+            nl_steps.push(match op {
+                FoldedOp::Mul { a, b, .. } => NlStep::Mul {
+                    a: push(a, &mut nl_entries),
+                    b: push(b, &mut nl_entries),
+                },
+                FoldedOp::Fun {
+                    src, start, end, ..
+                } => NlStep::Fun {
+                    src: push(src, &mut nl_entries),
+                    start: *start,
+                    end: *end,
+                },
+            });
+        }
+        let nnz_nl = nl_entries.len();
+        let nnz: usize = f.derivs.iter().map(|r| r.len()).sum();
+        if nnz + nnz_nl <= work {
+            let mut ends = Vec::with_capacity(f.derivs.len());
+            let mut entries = Vec::with_capacity(nnz);
+            for r in &f.derivs {
+                entries.extend_from_slice(r);
+                ends.push(entries.len() as u32);
+            }
+            self.fast_derivs = Some((ends, entries));
+        }
+        let computed = self.evaluation_order();
+        let nnz_v: usize = computed.iter().map(|&s| f.rows[s as usize].len()).sum();
+        if nnz_v + nnz_nl <= work {
+            let mut ends = Vec::with_capacity(computed.len());
+            let mut entries = Vec::with_capacity(nnz_v);
+            for &s in &computed {
+                entries.extend_from_slice(&f.rows[s as usize]);
+                ends.push((s, entries.len() as u32));
+            }
+            self.fast_values = Some((ends, entries));
+        }
+        if self.fast_derivs.is_some() || self.fast_values.is_some() {
+            self.fast_nl = (nl_steps, nl_entries);
+        }
+    }
+
+    /// Width of the folded form's inputs [states, 1, noise, nonlinear columns].
+    pub(crate) fn folded_width(&self) -> usize {
+        self.states.len() + 1 + self.noises.len() + self.fast_nl.0.len()
     }
 
     /// The invariant the evaluator's unchecked indexing relies on: every
@@ -537,7 +596,27 @@ impl Program {
             self.terms.iter().all(|t| (t.src as usize) < self.n_values),
             "term source out of range"
         );
-        let width = self.states.len() + 1 + self.noises.len();
+        let width = self.folded_width();
+        let base = self.states.len() + 1 + self.noises.len();
+        // A nonlinear column reads only the columns before it.
+        for (j, step) in self.fast_nl.0.iter().enumerate() {
+            let e = &self.fast_nl.1;
+            let rows: &[(u32, u32)] = match step {
+                NlStep::Mul { a, b } => &[*a, *b],
+                NlStep::Fun { src, start, end } => {
+                    assert!(start < end && (*end as usize) <= self.tables.len());
+                    &[*src]
+                }
+            };
+            for &(s, t) in rows {
+                assert!(
+                    e[s as usize..t as usize]
+                        .iter()
+                        .all(|&(c, _)| (c as usize) < base + j),
+                    "nonlinear column reads ahead"
+                );
+            }
+        }
         if let Some((_, e)) = &self.fast_derivs {
             assert!(
                 e.iter().all(|&(c, _)| (c as usize) < width),
@@ -659,4 +738,44 @@ fn order_by_level(
     }
     keyed.sort_by_key(|k| (k.0, k.1, k.2, k.3));
     keyed.into_iter().map(|k| k.4).collect()
+}
+
+#[cfg(test)]
+mod fast_path_tests {
+    use super::*;
+    use anacomp_netlist::{validate, ValidateOptions};
+
+    fn compiled(rel: &str) -> Program {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../..")
+            .join(rel);
+        let p = anacomp_patch::load_file(&path).unwrap();
+        let (n, _) = validate(&p, ValidateOptions::default()).unwrap();
+        Program::compile(&n).unwrap()
+    }
+
+    /// The nonlinear bench patches take both folded paths, with their
+    /// multipliers as columns: the tape is left for what cannot be folded.
+    #[test]
+    fn multipliers_are_folded_columns() {
+        for (rel, muls) in [
+            ("patchboards/er1193-fig16.yaml", 2),
+            ("crates/run/benches/patches/van-der-pol.yaml", 2),
+            ("crates/run/benches/patches/lorenz.yaml", 2),
+        ] {
+            let p = compiled(rel);
+            assert_eq!(p.fast_nl.0.len(), muls, "{rel}");
+            assert!(p.fast_derivs.is_some(), "{rel}: derivatives folded");
+            assert!(p.fast_values.is_some(), "{rel}: values folded");
+            let (ends, e) = p.fast_values.as_ref().unwrap();
+            eprintln!(
+                "{rel}: {} terms, {} value entries over {} slots, {} derivative entries, {} nonlinear entries",
+                p.terms.len(),
+                e.len(),
+                ends.len(),
+                p.fast_derivs.as_ref().unwrap().1.len(),
+                p.fast_nl.1.len()
+            );
+        }
+    }
 }

@@ -2,7 +2,7 @@
 
 use anacomp_netlist::Mode;
 
-use crate::compile::{LoopBlock, Op, Program, StateIc, StateKind};
+use crate::compile::{LoopBlock, NlStep, Op, Program, StateIc, StateKind};
 use crate::noise::gaussian;
 
 /// The mutable side of a program: one value per slot and loop scratch.
@@ -53,7 +53,7 @@ impl Program {
         Workspace {
             values,
             scratch: vec![0.0; self.scratch_len],
-            inputs: vec![0.0; self.states.len() + 1 + self.noises.len()],
+            inputs: vec![0.0; self.folded_width()],
         }
     }
 
@@ -300,113 +300,8 @@ impl Program {
         }
     }
 
-    /// RK4 at step `h` as one matrix, when the patch is linear and time-invariant
-    /// and small enough (at most 64 states) for a dense matrix to pay.
-    pub fn lti_rk4(&self, h: f64) -> Option<LtiRk4> {
-        self.fast_derivs.as_ref()?;
-        let lf = self.linear_form()?;
-        let n = lf.n_states;
-        if n == 0 || n > 64 {
-            return None;
-        }
-        let wu = 1 + lf.n_noise;
-        let mut a = nalgebra::DMatrix::<f64>::zeros(n, n);
-        let mut b = nalgebra::DMatrix::<f64>::zeros(n, wu);
-        for (r, row) in lf.derivs.iter().enumerate() {
-            for &(c, v) in row {
-                let c = c as usize;
-                if c < n {
-                    a[(r, c)] += v;
-                } else {
-                    b[(r, c - n)] += v;
-                }
-            }
-        }
-        // RK4 on y' = A y + B u with u held is exactly
-        //   y⁺ = (I + hA + (hA)²/2 + (hA)³/6 + (hA)⁴/24) y + h (I + hA/2 + (hA)²/6 + (hA)³/24) B u.
-        let id = nalgebra::DMatrix::<f64>::identity(n, n);
-        let ha = &a * h;
-        let ha2 = &ha * &ha;
-        let ha3 = &ha2 * &ha;
-        let ha4 = &ha3 * &ha;
-        let m = &id + &ha + &ha2 / 2.0 + &ha3 / 6.0 + &ha4 / 24.0;
-        let k = (&id + &ha / 2.0 + &ha2 / 6.0 + &ha3 / 24.0) * b * h;
-        // The amplifiers that are not states, as C y + D u. Their values after
-        // the step, C (M y + K u) + D u, are more rows of the same product, so
-        // one pass over [y; u] gives the new state and everything the overload
-        // watch needs (a state is its own output).
-        let is_state: std::collections::HashSet<u32> = self.states.iter().map(|s| s.0).collect();
-        // An inverter of an amplifier is minus that amplifier exactly: it needs
-        // no row of its own, the watch reads its source with the sign turned.
-        let mut inverts: std::collections::HashMap<u32, u32> = Default::default();
-        for op in &self.tape {
-            if let crate::compile::Op::Lin { out, start, end } = *op {
-                if let [t] = &self.terms[start as usize..end as usize] {
-                    if t.coef == -1.0 {
-                        inverts.insert(out, t.src);
-                    }
-                }
-            }
-        }
-        let mut extra: Vec<u32> = Vec::new();
-        let mut mirrors: Vec<(u32, u32)> = Vec::new();
-        let amplifier: std::collections::HashSet<u32> = self.amplifiers.iter().copied().collect();
-        for &s in self.amplifiers.iter().filter(|s| !is_state.contains(s)) {
-            match inverts.get(&s) {
-                Some(&src) if amplifier.contains(&src) => mirrors.push((s, src)),
-                _ => extra.push(s),
-            }
-        }
-        // A mirror's source must have a place in the buffer, a state or a row;
-        // minus a mirror gets a row of its own.
-        mirrors.retain(|&(m, src)| {
-            let ok = is_state.contains(&src) || extra.contains(&src);
-            if !ok {
-                extra.push(m);
-            }
-            ok
-        });
-        let ne = extra.len();
-        let mut c = nalgebra::DMatrix::<f64>::zeros(ne, n);
-        let mut d = nalgebra::DMatrix::<f64>::zeros(ne, wu);
-        for (i, &slot) in extra.iter().enumerate() {
-            for &(col, v) in &lf.rows[slot as usize] {
-                let col = col as usize;
-                if col < n {
-                    c[(i, col)] += v;
-                } else {
-                    d[(i, col - n)] += v;
-                }
-            }
-        }
-        let cm = &c * &m;
-        let ckd = &c * &k + &d;
-        let rows = n + ne;
-        let cols = n + wu;
-        let mut full = vec![0.0; rows * cols];
-        // Column-major, rows [states; extra amplifiers], columns [y; u].
-        for col in 0..cols {
-            for r in 0..rows {
-                full[col * rows + r] = match (r < n, col < n) {
-                    (true, true) => m[(r, col)],
-                    (true, false) => k[(r, col - n)],
-                    (false, true) => cm[(r - n, col)],
-                    (false, false) => ckd[(r - n, col - n)],
-                };
-            }
-        }
-        Some(LtiRk4 {
-            n,
-            wu,
-            h,
-            extra,
-            mirrors,
-            step: Packed::from_col_major(&full, rows, cols),
-        })
-    }
-
-    /// Gathers the inputs [y, 1, noise] of the folded form, so its rows are
-    /// plain dot products.
+    /// Gathers the inputs [y, 1, noise] of the folded form and computes its
+    /// nonlinear columns, so its rows are plain dot products.
     #[inline]
     fn gather_inputs(&self, ws: &mut Workspace, y: &[f64]) {
         let n = y.len();
@@ -415,6 +310,17 @@ impl Program {
         x[n] = 1.0;
         for (j, &(s, _, _)) in self.noises.iter().enumerate() {
             x[n + 1 + j] = ws.values[s as usize];
+        }
+        let base = n + 1 + self.noises.len();
+        let (steps, e) = &self.fast_nl;
+        let row = |r: (u32, u32), x: &[f64]| dot(&e[r.0 as usize..r.1 as usize], x);
+        for (j, step) in steps.iter().enumerate() {
+            x[base + j] = match *step {
+                NlStep::Mul { a, b } => row(a, x) * row(b, x),
+                NlStep::Fun { src, start, end } => {
+                    interpolate(&self.tables[start as usize..end as usize], row(src, x))
+                }
+            };
         }
     }
 
@@ -667,105 +573,5 @@ mod tests {
         let mut st = vec![0.0; prog.n_states()];
         prog.initial_state(&mut ws, &mut st).unwrap();
         assert_eq!(st, vec![-0.25, 0.25]);
-    }
-}
-
-/// One RK4 step of a linear time-invariant patch as a matrix (see
-/// [`Program::lti_rk4`]): the same arithmetic as four stage evaluations,
-/// summed in advance.
-///
-/// A step reads and writes buffers laid out as [y (n) | u (wu) | extra
-/// amplifier outputs], u = [1, noise…]: the state, its held inputs and every
-/// other amplifier the overload watch needs, side by side, so the run loop
-/// keeps two of them and swaps.
-#[derive(Debug, Clone)]
-pub struct LtiRk4 {
-    pub n: usize,
-    /// Width of the input vector [1, noise…].
-    pub wu: usize,
-    pub h: f64,
-    /// Slots of the amplifiers that are not states and get a row, in buffer order.
-    pub extra: Vec<u32>,
-    /// (inverter, source): amplifiers that are minus a state or a row.
-    pub mirrors: Vec<(u32, u32)>,
-    /// [M K; CM CK+D] over [y; u].
-    step: Packed,
-}
-
-impl LtiRk4 {
-    /// Length of a step buffer.
-    pub fn buf_len(&self) -> usize {
-        self.n + self.wu + self.extra.len()
-    }
-
-    /// Where u starts in a buffer.
-    pub fn u_at(&self) -> usize {
-        self.n
-    }
-
-    /// Where the extra amplifier outputs start in a buffer.
-    pub fn extra_at(&self) -> usize {
-        self.n + self.wu
-    }
-
-    /// One step: `to`'s state and amplifier outputs from `from`'s state and
-    /// inputs (`to`'s u is left alone).
-    #[inline]
-    pub fn step(&self, from: &[f64], to: &mut [f64]) {
-        self.step
-            .gemv_split(&from[..self.n + self.wu], to, self.n, self.wu);
-    }
-}
-
-/// Rows per block of [`Packed`]: eight partial sums are four independent
-/// two-wide chains, enough to hide the adder's latency.
-const BLOCK: usize = 8;
-
-/// A matrix packed for its product with a vector: blocks of eight rows, each
-/// block stored column after column, so the kernel streams through it with
-/// the partial sums in registers and no bounds checks in the inner loop.
-#[derive(Debug, Clone)]
-struct Packed {
-    rows: usize,
-    cols: usize,
-    data: Vec<f64>,
-}
-
-impl Packed {
-    /// From a column-major rows × cols matrix.
-    fn from_col_major(m: &[f64], rows: usize, cols: usize) -> Packed {
-        let blocks = rows.div_ceil(BLOCK);
-        let mut data = vec![0.0; blocks * BLOCK * cols];
-        for blk in 0..blocks {
-            for c in 0..cols {
-                for j in 0..BLOCK {
-                    let r = blk * BLOCK + j;
-                    if r < rows {
-                        data[(blk * cols + c) * BLOCK + j] = m[c * rows + r];
-                    }
-                }
-            }
-        }
-        Packed { rows, cols, data }
-    }
-
-    /// The product P x, with rows below `split` written to `out[r]` and the
-    /// rest `gap` places further on.
-    #[inline]
-    fn gemv_split(&self, x: &[f64], out: &mut [f64], split: usize, gap: usize) {
-        let x = &x[..self.cols];
-        for (blk, chunk) in self.data.chunks_exact(BLOCK * self.cols).enumerate() {
-            let mut acc = [0.0f64; BLOCK];
-            for (col, &xc) in chunk.chunks_exact(BLOCK).zip(x) {
-                for j in 0..BLOCK {
-                    acc[j] += col[j] * xc;
-                }
-            }
-            let r0 = blk * BLOCK;
-            let end = (r0 + BLOCK).min(self.rows);
-            for (r, &a) in (r0..end).zip(&acc) {
-                out[if r < split { r } else { r + gap }] = a;
-            }
-        }
     }
 }

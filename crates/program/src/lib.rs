@@ -11,11 +11,17 @@
 
 mod compile;
 mod eval;
+mod floor;
+mod folded;
 mod linear;
+mod lti;
 mod noise;
 mod switching;
 
 pub use compile::{CompileError, Program, StateIc, StateKind};
-pub use eval::{EvalError, LtiRk4, Workspace};
+pub use eval::{EvalError, Workspace};
+pub use floor::FloorError;
+pub use folded::FoldedRk4;
 pub use linear::LinearForm;
+pub use lti::LtiRk4;
 pub use noise::gaussian;

@@ -1,13 +1,17 @@
-//! The linear form of a patch without multipliers or function generators:
-//! every slot as a linear combination of the states, the constant one and
-//! the noise inputs, v = C·[y; 1; n], and so the derivatives dy = F·[y; 1; n].
+//! The folded form of a patch: every slot as a linear combination of the
+//! states, the constant one, the noise inputs and the outputs of its
+//! multipliers and function generators, v = C·x with x = [y; 1; n; w], and
+//! so the derivatives dy = F·x. Each nonlinear output w_j is itself its op
+//! applied to rows over the inputs before it.
 //!
 //! The compiler uses F as a fast path for the intermediate stages of a step
-//! (which need only derivatives): a sparse matrix–vector product has no
-//! dependency chain, where the tape's ops wait on one another. The same
-//! matrices are the state-space model (A, B, C) that the statistics read.
+//! (which need only derivatives): a few sparse dot products have no
+//! dependency chain, where the tape's ops wait on one another. For a patch
+//! without multipliers or function generators (no w), the same matrices are
+//! the state-space model (A, B, C) that the statistics read: its
+//! [`LinearForm`].
 
-use crate::compile::{Op, Program};
+use crate::compile::{Entry, Op, Program};
 
 /// Sparse rows over the inputs [states, one, noise generators].
 #[derive(Debug, Clone, PartialEq)]
@@ -36,6 +40,38 @@ impl LinearForm {
     }
 }
 
+/// A multiplier or function generator of the folded form: its output is an
+/// input column, computed from rows over the columns before it.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum FoldedOp {
+    /// (row a · x)(row b · x); `slots` are the slots the rows are of.
+    Mul {
+        a: Vec<Entry>,
+        b: Vec<Entry>,
+        slots: (u32, u32),
+    },
+    /// The table `tables[start..end]` at (row · x), the row of slot `from`.
+    Fun {
+        src: Vec<Entry>,
+        from: u32,
+        start: u32,
+        end: u32,
+    },
+}
+
+/// The folded form with its nonlinear columns: x = [states, 1, noise, w].
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Folded {
+    pub n_states: usize,
+    pub n_noise: usize,
+    /// Per nonlinear column, in order: (its slot, its op).
+    pub nl: Vec<(u32, FoldedOp)>,
+    /// Per slot (element order): its row over x.
+    pub rows: Vec<Vec<Entry>>,
+    /// Per state: its derivative's row over x.
+    pub derivs: Vec<Vec<Entry>>,
+}
+
 fn axpy(acc: &mut Vec<(u32, f64)>, coef: f64, row: &[(u32, f64)]) {
     // Merge two sorted sparse rows; rows are short, so a merge beats a map.
     let mut out = Vec::with_capacity(acc.len() + row.len());
@@ -58,31 +94,31 @@ fn axpy(acc: &mut Vec<(u32, f64)>, coef: f64, row: &[(u32, f64)]) {
 }
 
 impl Program {
-    /// Whether an instruction is a linear combination of its inputs.
-    fn is_linear(&self, op: &Op) -> bool {
-        match op {
-            Op::Lin { .. } => true,
-            Op::Mul { .. } | Op::Fun { .. } | Op::Sel { .. } | Op::Lim { .. } | Op::Th { .. } => {
-                false
-            }
-            Op::Loop { index } => self.loops[*index as usize]
-                .ops
-                .iter()
-                .all(|m| self.is_linear(m)),
-        }
+    /// The linear form, or None when the patch has a multiplier, a function
+    /// generator or a switching element (then it is not linear in its
+    /// states).
+    pub fn linear_form(&self) -> Option<LinearForm> {
+        let f = self.fold(false)?;
+        Some(LinearForm {
+            n_states: f.n_states,
+            n_noise: f.n_noise,
+            rows: f.rows,
+            derivs: f.derivs,
+        })
     }
 
-    /// The linear form, or None when the patch has a multiplier or a
-    /// function generator (then it is not linear in its states). Every
-    /// instruction of the tape decides: only [`Op::Lin`] has a row.
-    pub fn linear_form(&self) -> Option<LinearForm> {
-        // A quick look first: most nonlinear patches are refused here.
-        if !self.comparators.is_empty() || !self.tape.iter().all(|op| self.is_linear(op)) {
+    /// The folded form. With `nonlinear`, multipliers and function
+    /// generators become columns of x; without, they make it None. Switching
+    /// elements (held state, events) and nonlinear loops always do. Every
+    /// instruction of the tape decides.
+    pub(crate) fn fold(&self, nonlinear: bool) -> Option<Folded> {
+        if !self.comparators.is_empty() {
             return None;
         }
         let n_states = self.states.len();
         let n_noise = self.noises.len();
         let one = n_states as u32;
+        let base = one + 1 + n_noise as u32;
         let mut rows: Vec<Vec<(u32, f64)>> = vec![Vec::new(); self.n_values];
         for (k, &(s, _)) in self.states.iter().enumerate() {
             rows[s as usize] = vec![(k as u32, 1.0)];
@@ -100,9 +136,34 @@ impl Program {
             }
             acc
         };
+        let mut nl: Vec<(u32, FoldedOp)> = Vec::new();
         for op in &self.tape {
             match *op {
                 Op::Lin { out, start, end } => rows[out as usize] = combine(&rows, start, end),
+                Op::Mul { out, a, b } if nonlinear => {
+                    let f = FoldedOp::Mul {
+                        a: rows[a as usize].clone(),
+                        b: rows[b as usize].clone(),
+                        slots: (a, b),
+                    };
+                    rows[out as usize] = vec![(base + nl.len() as u32, 1.0)];
+                    nl.push((out, f));
+                }
+                Op::Fun {
+                    out,
+                    src,
+                    start,
+                    end,
+                } if nonlinear => {
+                    let f = FoldedOp::Fun {
+                        src: rows[src as usize].clone(),
+                        from: src,
+                        start,
+                        end,
+                    };
+                    rows[out as usize] = vec![(base + nl.len() as u32, 1.0)];
+                    nl.push((out, f));
+                }
                 Op::Loop { index } => {
                     let block = &self.loops[index as usize];
                     // A loop with a nonlinear member has no inverse.
@@ -144,9 +205,10 @@ impl Program {
             .map(|&(s, e)| combine(&rows, s, e))
             .collect();
         rows.truncate(self.n_elements);
-        Some(LinearForm {
+        Some(Folded {
             n_states,
             n_noise,
+            nl,
             rows,
             derivs,
         })

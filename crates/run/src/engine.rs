@@ -11,6 +11,7 @@ use anacomp_netlist::{Mode, ModeSegment, Netlist};
 use anacomp_ode::{positive, Solver, SolverError, StepError, Stop};
 use anacomp_program::{EvalError, Program, Workspace};
 
+use crate::folded::FoldedStepper;
 use crate::lti::LtiStepper;
 use crate::machine::{Machine, Watched};
 use crate::result::{Overload, Peak, Run, RunStats, StopReason};
@@ -43,6 +44,9 @@ pub struct RunOptions {
     /// Advanced to the problem time reached, in milliseconds, every 65,536
     /// steps, for a progress bar.
     pub progress: anacomp_guard::Progress,
+    /// The stage-wise stepper even where RK4 has a faster path (the matrix
+    /// or the folded rows): for checking those paths against it.
+    pub stage_wise: bool,
 }
 
 impl Default for RunOptions {
@@ -54,6 +58,7 @@ impl Default for RunOptions {
             halt_on_overload: false,
             record: Record::Channels,
             progress: anacomp_guard::Progress::none(),
+            stage_wise: false,
         }
     }
 }
@@ -140,14 +145,17 @@ pub fn modes_until(modes: &[ModeSegment], until: f64) -> Vec<ModeSegment> {
 pub fn run(net: &Netlist, prog: &Program, opts: &RunOptions) -> Result<Run, RunError> {
     let solver = opts.solver.unwrap_or(net.run.solver);
     let cx = RunLoop::new(net, prog, opts)?;
-    // RK4 on a linear time-invariant patch is one matrix product a step.
-    match solver
-        .settings()
-        .rk4_step()
-        .and_then(|dt| prog.lti_rk4(dt).map(|l| (l, dt)))
-    {
-        Some((l, dt)) => cx.drive(LtiStepper::new(l, dt)),
-        None => cx.drive(solver.stepper(prog.n_states())),
+    // RK4 on a linear time-invariant patch (and its mean-square tail) is one
+    // matrix product a step; on a patch that folds, rows over x = [y; 1; u; w].
+    let Some(dt) = solver.settings().rk4_step().filter(|_| !opts.stage_wise) else {
+        return cx.drive(solver.stepper(prog.n_states()));
+    };
+    if let Some(l) = prog.lti_rk4(dt) {
+        cx.drive(LtiStepper::new(l, dt))
+    } else if let Some(f) = prog.folded_rk4() {
+        cx.drive(FoldedStepper::new(f, dt))
+    } else {
+        cx.drive(solver.stepper(prog.n_states()))
     }
 }
 

@@ -10,6 +10,7 @@
 //! X-Y sheets.
 
 mod engine;
+mod folded;
 mod lti;
 mod machine;
 mod recording;

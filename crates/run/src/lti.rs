@@ -67,10 +67,7 @@ impl LtiStepper {
 
     /// Writes the amplifier outputs of `ws` into the buffer `b`.
     fn store_outputs(l: &LtiRk4, ws: &Workspace, b: &mut [f64]) {
-        let ea = l.extra_at();
-        for (j, &s) in l.extra.iter().enumerate() {
-            b[ea + j] = ws.values[s as usize];
-        }
+        l.store_outputs(&ws.values, b);
     }
 
     /// A step of `h` other than the matrix's: the four stages from `from`,
@@ -210,23 +207,10 @@ impl<'p> Watched<'p> for LtiStepper {
         for (j, &s) in l.extra.iter().enumerate() {
             at[s as usize] = l.extra_at() + j;
         }
-        let slots = prog.amplifier_slots();
-        let mut sign = vec![1.0; slots.len()];
-        let mut pos = Vec::with_capacity(slots.len());
-        for (i, &s) in slots.iter().enumerate() {
-            match l.mirrors.iter().find(|m| m.0 == s) {
-                Some(&(_, src)) => {
-                    pos.push(at[src as usize]);
-                    sign[i] = -1.0;
-                }
-                None => pos.push(at[s as usize]),
-            }
+        for (j, &s) in l.nl.iter().enumerate() {
+            at[s as usize] = l.nl_at() + j;
         }
-        Some(Layout {
-            len: l.buf_len(),
-            pos,
-            sign,
-        })
+        Some(layout_with_mirrors(prog, &at, &l.mirrors, l.buf_len()))
     }
 
     /// An output can only pass the limit by passing its peak, and NaN fails
@@ -234,26 +218,56 @@ impl<'p> Watched<'p> for LtiStepper {
     /// the step needs any bookkeeping at all.
     #[inline]
     fn check(&mut self, _m: &Machine<'p>, w: &mut Watch, t0: f64, t: f64) -> Check {
-        let (prev, now) = (&self.bufs[self.cur ^ 1], &self.bufs[self.cur]);
-        if !w.grew(now) {
-            return Check {
-                finite: true,
-                latched: false,
-            };
-        }
-        if !now.iter().all(|v| v.is_finite()) {
-            return Check {
-                finite: false,
-                latched: false,
-            };
-        }
-        Check {
-            finite: true,
-            latched: w.update(prev, now, t0, t),
-        }
+        check_buffers(w, &self.bufs[self.cur ^ 1], &self.bufs[self.cur], t0, t)
     }
 
     fn end_segment(&self, _m: &Machine<'p>, w: &mut Watch) {
         w.sync_prev(&self.bufs[self.cur]);
+    }
+}
+
+/// The watch's layout of a stepper's buffer: each amplifier at its place
+/// `at[slot]`, an inverter of a placed amplifier at its source's, negated.
+pub(crate) fn layout_with_mirrors(
+    prog: &Program,
+    at: &[usize],
+    mirrors: &[(u32, u32)],
+    len: usize,
+) -> Layout {
+    let slots = prog.amplifier_slots();
+    let mut sign = vec![1.0; slots.len()];
+    let mut pos = Vec::with_capacity(slots.len());
+    for (i, &s) in slots.iter().enumerate() {
+        match mirrors.iter().find(|m| m.0 == s) {
+            Some(&(_, src)) => {
+                pos.push(at[src as usize]);
+                sign[i] = -1.0;
+            }
+            None => pos.push(at[s as usize]),
+        }
+    }
+    Layout { len, pos, sign }
+}
+
+/// An output can only pass the limit by passing its peak, and NaN fails
+/// every comparison: one branch-free scan of the buffer decides whether
+/// the step needs any bookkeeping at all.
+#[inline]
+pub(crate) fn check_buffers(w: &mut Watch, prev: &[f64], now: &[f64], t0: f64, t: f64) -> Check {
+    if !w.grew(now) {
+        return Check {
+            finite: true,
+            latched: false,
+        };
+    }
+    if !now.iter().all(|v| v.is_finite()) {
+        return Check {
+            finite: false,
+            latched: false,
+        };
+    }
+    Check {
+        finite: true,
+        latched: w.update(prev, now, t0, t),
     }
 }

@@ -439,7 +439,7 @@ proptest! {
         let (n1, p1) = compile_lines(&lines);
         let (n2, p2) = compile_lines(&shuffled);
         let a = run(&n1, &p1, &opts).unwrap();
-        let b = run(&n2, &p2, &opts).unwrap();
+        let b = run(&n2, &p2, &stage_wise(&opts)).unwrap();
         // Random gains make some patches unstable, and a run that grows past
         // 100 MU (a hundred times overload) is rounding on rounding: a summer
         // reading the difference of two states at 1e9, or 10·E1 + E3 with both
@@ -462,17 +462,27 @@ proptest! {
 }
 
 /// The same patch twice: as written (linear and time-invariant, so RK4 takes
-/// the matrix path) and with an unused multiplier (stage-wise RK4).
+/// the matrix path) and with an unused multiplier of a multiplier (stage-wise
+/// RK4: an op of an op is no tail of the matrix path).
 fn both_paths(body: &str) -> ((Netlist, Program), (Netlist, Program)) {
     let with_mul = body.replacen(
         "elements:\n",
-        "elements:\n  - {id: R9, kind: reference, value: 1}\n  - {id: M9, kind: multiplier, inputs: [{from: R9}, {from: R9}]}\n",
+        "elements:\n  - {id: R9, kind: reference, value: 1}\n  - {id: M9, kind: multiplier, inputs: [{from: R9}, {from: R9}]}\n  - {id: M10, kind: multiplier, inputs: [{from: M9}, {from: R9}]}\n",
         1,
     );
     let a = build(body);
     let b = build(&with_mul);
     assert!(a.1.lti_rk4(0.01).is_some() && b.1.lti_rk4(0.01).is_none());
+    assert!(b.1.folded_rk4().is_some());
     (a, b)
+}
+
+/// The same options on the stage-wise stepper.
+fn stage_wise(opts: &RunOptions) -> RunOptions {
+    RunOptions {
+        stage_wise: true,
+        ..opts.clone()
+    }
 }
 
 /// Everything a run reports agrees to rounding between the two paths.
@@ -489,7 +499,11 @@ fn assert_same_run(a: &Run, b: &Run, names: &[&str]) {
             );
         }
     }
-    let pb: Vec<_> = b.peaks.iter().filter(|p| p.element != "M9").collect();
+    let pb: Vec<_> = b
+        .peaks
+        .iter()
+        .filter(|p| p.element != "M9" && p.element != "M10")
+        .collect();
     assert_eq!(a.peaks.len(), pb.len());
     for (pa, pb) in a.peaks.iter().zip(pb) {
         assert_eq!(pa.element, pb.element);
@@ -561,7 +575,7 @@ fn matrix_path_handles_modes_short_steps_off_grid_ticks_and_overloads() {
                 ..RunOptions::default()
             };
             let a = run(&n1, &p1, &opts).unwrap();
-            let b = run(&n2, &p2, &opts).unwrap();
+            let b = run(&n2, &p2, &stage_wise(&opts)).unwrap();
             assert!(!a.overloads.is_empty(), "the test patch must overload");
             assert_eq!(
                 matches!(a.stop, StopReason::HaltedOnOverload { .. }),
@@ -631,7 +645,7 @@ fn matrix_rk4_equals_stagewise_rk4() {
         ..all(Solver::rk4(0.01).unwrap(), 7.0)
     };
     let a = run(&n1, &p1, &opts).unwrap();
-    let b = run(&n2, &p2, &opts).unwrap();
+    let b = run(&n2, &p2, &stage_wise(&opts)).unwrap();
     assert_same_run(&a, &b, &["A", "B", "C", "S", "PD"]);
 }
 
@@ -705,5 +719,90 @@ fn a_sliding_mode_is_an_error_not_a_hang() {
         };
         assert!(msg.contains("`C`") && msg.contains("sliding mode"), "{msg}");
         assert!((time - 0.5).abs() < 1e-6, "{integ:?}: at {time} (want 0.5)");
+    }
+}
+
+#[test]
+fn a_mean_square_tail_takes_the_matrix_path_and_equals_the_four_stages() {
+    // The report's mean-square circuit on a noisy, overloading oscillator: a
+    // squarer of a summer and its inverter (Q = S·NS = −S²) into an integrator,
+    // an inverter of the squarer (read from the squarer's place), a function
+    // generator of a state into its own integrator, and the same four-segment
+    // modes, off-grid noise clock and samples as the linear case. Nothing
+    // reads the tail back, so RK4 is still one product a step, and it must
+    // report the same run as the four stages to rounding.
+    let body = "elements:\n  - {id: W, kind: noise, intensity: 0.01, seed: 5}\n  - {id: A, kind: integrator, ic: 0.2, inputs: [{from: B}, {from: W}]}\n  - {id: PG, kind: pot, setting: 0.15, input: A}\n  - {id: B, kind: integrator, inputs: [{from: C, gain: 4}]}\n  - {id: C, kind: summer, inputs: [{from: A}, {from: PG}]}\n  - {id: S, kind: summer, inputs: [{from: A}, {from: B}]}\n  - {id: NS, kind: inverter, inputs: [{from: S}]}\n  - {id: Q, kind: multiplier, inputs: [{from: S}, {from: NS}]}\n  - {id: NQ, kind: inverter, inputs: [{from: Q}]}\n  - {id: PQ, kind: pot, setting: 0.5, input: Q}\n  - {id: MS, kind: integrator, inputs: [{from: PQ}, {from: W}]}\n  - {id: F, kind: function, input: A, table: [[-1, 0.5], [0, 0], [0.3, 0.2], [1, -0.4]]}\n  - {id: FI, kind: integrator, inputs: [{from: F}, {from: A}]}\nrun:\n  noise_clock: 0.025\n  modes: [{mode: ic, duration: 0.5}, {mode: op, duration: 1.234}, {mode: hold, duration: 0.3}, {mode: op, duration: 5.0055}]\n";
+    let ((n1, p1), (n2, p2)) = both_paths(body);
+    let l = p1.lti_rk4(0.01).unwrap();
+    assert_eq!(l.nl.len(), 2, "Q and F are the tail's ops");
+    assert!(
+        l.mirrors.iter().any(|m| p1.name(m.0) == "NQ"),
+        "NQ reads Q's place"
+    );
+    for halt in [false, true] {
+        for sample in [0.05, 0.037] {
+            let opts = RunOptions {
+                solver: Some(Solver::rk4(0.01).unwrap()),
+                sample: Some(sample),
+                halt_on_overload: halt,
+                record: Record::All,
+                ..RunOptions::default()
+            };
+            let a = run(&n1, &p1, &opts).unwrap();
+            let b = run(&n2, &p2, &stage_wise(&opts)).unwrap();
+            assert!(!a.overloads.is_empty(), "the test patch must overload");
+            assert_same_run(
+                &a,
+                &b,
+                &["A", "B", "S", "NS", "Q", "NQ", "PQ", "MS", "F", "FI"],
+            );
+        }
+    }
+}
+
+#[test]
+fn a_tail_read_back_keeps_the_four_stages() {
+    // The squarer feeds the oscillator back (a Duffing-like term), so its
+    // integrator is read by the rest: not a tail, and no matrix path. Nor is a
+    // summer of the squarer (an amplifier reading the tail).
+    let fed_back = "elements:\n  - {id: A, kind: integrator, ic: 0.2, inputs: [{from: B}, {from: Q}]}\n  - {id: B, kind: integrator, inputs: [{from: NA}]}\n  - {id: NA, kind: inverter, inputs: [{from: A}]}\n  - {id: Q, kind: multiplier, inputs: [{from: A}, {from: A}]}\n";
+    assert!(build(fed_back).1.lti_rk4(0.01).is_none());
+    let summed = "elements:\n  - {id: A, kind: integrator, ic: 0.2, inputs: [{from: B}]}\n  - {id: B, kind: integrator, inputs: [{from: NA}]}\n  - {id: NA, kind: inverter, inputs: [{from: A}]}\n  - {id: Q, kind: multiplier, inputs: [{from: A}, {from: A}]}\n  - {id: S, kind: summer, inputs: [{from: Q}, {from: A}]}\n";
+    assert!(build(summed).1.lti_rk4(0.01).is_none());
+    let tail_only = "elements:\n  - {id: A, kind: integrator, ic: 0.2, inputs: [{from: B}]}\n  - {id: B, kind: integrator, inputs: [{from: NA}]}\n  - {id: NA, kind: inverter, inputs: [{from: A}]}\n  - {id: Q, kind: multiplier, inputs: [{from: A}, {from: A}]}\n  - {id: M, kind: integrator, inputs: [{from: Q}]}\n";
+    assert!(build(tail_only).1.lti_rk4(0.01).is_some());
+}
+
+#[test]
+fn the_folded_rows_equal_the_four_stages_on_a_nonlinear_patch() {
+    // A noisy Van der Pol-like loop that grows into overload (the multipliers
+    // are read back, so no matrix path), a function generator in the loop, an
+    // inverter of a multiplier, and the four-segment modes, the off-grid noise
+    // clock and samples of the linear case: the folded rows must report the
+    // same run as the stage-wise stepper to rounding.
+    let body = "elements:\n  - {id: W, kind: noise, intensity: 0.01, seed: 5}\n  - {id: X, kind: integrator, ic: 0.3, inputs: [{from: NV}]}\n  - {id: V, kind: integrator, inputs: [{from: NV}, {from: P9, gain: 4}, {from: X}, {from: W}, {from: F}]}\n  - {id: NV, kind: inverter, inputs: [{from: V}]}\n  - {id: M1, kind: multiplier, inputs: [{from: X}, {from: X}]}\n  - {id: M2, kind: multiplier, inputs: [{from: M1}, {from: V}]}\n  - {id: NM, kind: inverter, inputs: [{from: M2}]}\n  - {id: P9, kind: pot, setting: 0.2, input: M2}\n  - {id: F, kind: function, input: X, table: [[-1, 0.05], [0, 0], [1, -0.05]]}\n  - {id: S, kind: summer, inputs: [{from: X}, {from: M1, gain: 4}]}\nrun:\n  noise_clock: 0.025\n  modes: [{mode: ic, duration: 0.5}, {mode: op, duration: 1.234}, {mode: hold, duration: 0.3}, {mode: op, duration: 5.0055}]\n";
+    let (net, prog) = build(body);
+    assert!(prog.lti_rk4(0.01).is_none());
+    let f = prog.folded_rk4().expect("the patch folds");
+    assert_eq!(f.nl.len(), 3);
+    assert!(f.mirrors.iter().any(|m| prog.name(m.0) == "NM"));
+    for halt in [false, true] {
+        for sample in [0.05, 0.037] {
+            let opts = RunOptions {
+                solver: Some(Solver::rk4(0.01).unwrap()),
+                sample: Some(sample),
+                halt_on_overload: halt,
+                record: Record::All,
+                ..RunOptions::default()
+            };
+            let a = run(&net, &prog, &opts).unwrap();
+            let b = run(&net, &prog, &stage_wise(&opts)).unwrap();
+            assert!(!a.overloads.is_empty(), "the test patch must overload");
+            assert_same_run(
+                &a,
+                &b,
+                &["X", "V", "NV", "M1", "M2", "NM", "P9", "F", "S", "W"],
+            );
+        }
     }
 }

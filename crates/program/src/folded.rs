@@ -1,0 +1,151 @@
+//! RK4 on the folded form of a nonlinear patch: each stage is the
+//! nonlinear columns w of x = [y; 1; u; w] from their operand rows, then
+//! the derivative rows over x, with no tape, no dispatch per element and no
+//! copy of the state. At a step's end the watched amplifiers are rows over
+//! the same x, and the derivatives there are the next step's first stage.
+//!
+//! The run crate's `FoldedStepper` drives it when a fixed-step RK4 patch is
+//! not linear (so has no [`crate::LtiRk4`]) but folds: multipliers and
+//! function generators, no switching elements, rows that do not fill in.
+
+use crate::compile::{Entry, NlStep, Program};
+
+/// The folded form laid out for RK4. Buffers are [y (n) | 1, u (wu) | w (k)
+/// | extra amplifier outputs]; the first n + wu + k values are x.
+#[derive(Debug, Clone)]
+pub struct FoldedRk4 {
+    pub n: usize,
+    /// Width of [1, noise…].
+    pub wu: usize,
+    /// Slots of the nonlinear columns' ops (multipliers, function
+    /// generators), in buffer order.
+    pub nl: Vec<u32>,
+    /// Slots of the amplifiers that are not states or ops and get a row.
+    pub extra: Vec<u32>,
+    /// (inverter, source): amplifiers read from their source's place, negated.
+    pub mirrors: Vec<(u32, u32)>,
+    steps: Vec<NlStep>,
+    nl_e: Vec<Entry>,
+    d_ends: Vec<u32>,
+    d_e: Vec<Entry>,
+    x_ends: Vec<u32>,
+    x_e: Vec<Entry>,
+    tables: Vec<(f64, f64)>,
+}
+
+impl Program {
+    /// The folded RK4 of a patch whose rows fold (both fast paths set) and
+    /// that has no switching elements; None otherwise.
+    pub fn folded_rk4(&self) -> Option<FoldedRk4> {
+        let (d_ends, d_e) = self.fast_derivs.clone()?;
+        self.fast_values.as_ref()?;
+        let f = self.fold(true)?;
+        let nl: Vec<u32> = f.nl.iter().map(|o| o.0).collect();
+        let (extra, mirrors) = self.watched_rows(&f.rows, &nl, &|_| true)?;
+        let mut x_ends = Vec::with_capacity(extra.len());
+        let mut x_e = Vec::new();
+        for &s in &extra {
+            x_e.extend_from_slice(&f.rows[s as usize]);
+            x_ends.push(x_e.len() as u32);
+        }
+        let (steps, nl_e) = self.fast_nl.clone();
+        let width = self.folded_width();
+        assert!(
+            x_e.iter().all(|&(c, _)| (c as usize) < width),
+            "row column out of range"
+        );
+        Some(FoldedRk4 {
+            n: f.n_states,
+            wu: 1 + f.n_noise,
+            nl,
+            extra,
+            mirrors,
+            steps,
+            nl_e,
+            d_ends,
+            d_e,
+            x_ends,
+            x_e,
+            tables: self.tables.clone(),
+        })
+    }
+}
+
+impl FoldedRk4 {
+    /// Length of x = [y; 1; u; w].
+    pub fn x_len(&self) -> usize {
+        self.n + self.wu + self.nl.len()
+    }
+
+    pub fn buf_len(&self) -> usize {
+        self.x_len() + self.extra.len()
+    }
+
+    pub fn u_at(&self) -> usize {
+        self.n
+    }
+
+    pub fn nl_at(&self) -> usize {
+        self.n + self.wu
+    }
+
+    pub fn extra_at(&self) -> usize {
+        self.x_len()
+    }
+
+    /// The nonlinear columns of `x` from its [y; 1; u] part.
+    #[inline(always)]
+    pub fn fill_nl(&self, x: &mut [f64]) {
+        assert!(x.len() >= self.x_len());
+        let base = self.nl_at();
+        let e = &self.nl_e;
+        for (j, step) in self.steps.iter().enumerate() {
+            let row = |r: (u32, u32), x: &[f64]| dot(&e[r.0 as usize..r.1 as usize], x);
+            x[base + j] = match *step {
+                NlStep::Mul { a, b } => row(a, x) * row(b, x),
+                NlStep::Fun { src, start, end } => crate::eval::interpolate(
+                    &self.tables[start as usize..end as usize],
+                    row(src, x),
+                ),
+            };
+        }
+    }
+
+    /// dy = F x.
+    #[inline(always)]
+    pub fn derivs(&self, x: &[f64], dy: &mut [f64]) {
+        assert!(x.len() >= self.x_len());
+        rows_into(&self.d_ends, &self.d_e, x, dy);
+    }
+
+    /// The extra amplifiers' outputs of buffer `b` from its x.
+    #[inline(always)]
+    pub fn outputs(&self, b: &mut [f64]) {
+        assert!(b.len() >= self.x_len());
+        let (x, out) = b.split_at_mut(self.x_len());
+        rows_into(&self.x_ends, &self.x_e, x, out);
+    }
+}
+
+#[inline(always)]
+fn rows_into(ends: &[u32], e: &[Entry], x: &[f64], out: &mut [f64]) {
+    let mut start = 0usize;
+    for (o, &end) in out.iter_mut().zip(ends) {
+        *o = dot(&e[start..end as usize], x);
+        start = end as usize;
+    }
+}
+
+/// Σ coef·x[col]. Callers pass an x at least `x_len()` long.
+#[inline(always)]
+fn dot(entries: &[Entry], x: &[f64]) -> f64 {
+    let mut acc = 0.0;
+    for &(c, coef) in entries {
+        debug_assert!((c as usize) < x.len());
+        // SAFETY: every column of the folded form is below its width
+        // (`Program::check_indices` asserts it at compile time), which is
+        // `x_len()`, and every caller asserts `x.len() >= x_len()`.
+        acc += coef * unsafe { *x.get_unchecked(c as usize) };
+    }
+    acc
+}

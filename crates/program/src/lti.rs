@@ -1,0 +1,441 @@
+//! RK4 at a fixed step as one matrix product a step: the matrix path of a
+//! linear time-invariant patch, and of one whose only nonlinear part is a
+//! *tail* nothing reads back from — the report's mean-square circuits, a
+//! squarer of a linear output into its own integrator.
+//!
+//! RK4 on y′ = A y + B u with u held over the step is exactly the fixed map
+//! y⁺ = M y + K u, M = I + hA + (hA)²/2 + (hA)³/6 + (hA)⁴/24 and
+//! K = h (I + hA/2 + (hA)²/6 + (hA)³/24) B. A tail state z has
+//! z′ = a·y + b·u + Σ_j e_j w_j, where w_j is a multiplier or function
+//! generator of outputs that are linear in [y; u]. When nothing reads z or
+//! w but z′ itself, RK4's stages of the rest never see them, so
+//! z⁺ = (M y + K u)_z + h/6 Σ_j e_j (w_j¹ + 2w_j² + 2w_j³ + w_j⁴), where
+//! w_jˢ is the op at the operands of stage s, and those operands are linear
+//! in [y; u]: more rows of the same product. The operands at the step's end
+//! are rows too; they give the multipliers' outputs the overload watch reads,
+//! and they are the next step's first stage.
+
+use nalgebra::DMatrix;
+
+use crate::compile::{Entry, Program};
+use crate::linear::FoldedOp;
+
+/// One RK4 step as a matrix (see [`Program::lti_rk4`]): the same arithmetic
+/// as four stage evaluations, summed in advance.
+///
+/// A step reads and writes buffers laid out as [y (n) | u (wu) | extra
+/// amplifier outputs | tail operands at stages 2, 3, 4 and the end | tail op
+/// outputs], u = [1, noise…]: the state, its held inputs and every other
+/// amplifier the overload watch needs, side by side, so the run loop keeps
+/// two of them and swaps.
+#[derive(Debug, Clone)]
+pub struct LtiRk4 {
+    pub n: usize,
+    /// Width of the input vector [1, noise…].
+    pub wu: usize,
+    pub h: f64,
+    /// Slots of the amplifiers that are not states and get a row, in buffer order.
+    pub extra: Vec<u32>,
+    /// (inverter, source): amplifiers that are minus a state, a row or a tail op.
+    pub mirrors: Vec<(u32, u32)>,
+    /// Slots of the tail's multipliers and function generators, in buffer order.
+    pub nl: Vec<u32>,
+    tail: Tail,
+    /// [M K; CM CK+D; the operand rows] over [y; u].
+    step: Packed,
+}
+
+/// The nonlinear tail of an [`LtiRk4`].
+#[derive(Debug, Clone, Default)]
+struct Tail {
+    /// Per distinct operand (a row over [y; u], up to sign): the slot whose
+    /// value it is, for the buffers filled from an evaluation.
+    operands: Vec<u32>,
+    ops: Vec<TailOp>,
+    /// Per op: (tail state, coefficient of the op in its derivative).
+    into: Vec<Vec<(usize, f64)>>,
+}
+
+/// The watched amplifiers besides the states: the slots with rows, and the
+/// (inverter, source) mirrors.
+pub(crate) type Watched = (Vec<u32>, Vec<(u32, u32)>);
+
+/// An operand as (index into the tail's operands, sign).
+type Operand = (usize, f64);
+
+#[derive(Debug, Clone)]
+enum TailOp {
+    Mul {
+        a: Operand,
+        b: Operand,
+    },
+    Fun {
+        src: Operand,
+        table: Vec<(f64, f64)>,
+    },
+}
+
+impl TailOp {
+    /// The op at the operand values `o` of one stage.
+    #[inline]
+    fn at(&self, o: &[f64]) -> f64 {
+        match self {
+            TailOp::Mul { a, b } => (a.1 * o[a.0]) * (b.1 * o[b.0]),
+            TailOp::Fun { src, table } => crate::eval::interpolate(table, src.1 * o[src.0]),
+        }
+    }
+}
+
+impl Program {
+    /// RK4 at step `h` as one matrix, when the patch is linear and
+    /// time-invariant but for a tail nothing reads back from (see the module
+    /// notes), and small enough (at most 64 states) for a dense matrix to pay.
+    pub fn lti_rk4(&self, h: f64) -> Option<LtiRk4> {
+        self.fast_derivs.as_ref()?;
+        let f = self.fold(true)?;
+        let n = f.n_states;
+        if n == 0 || n > 64 {
+            return None;
+        }
+        let wu = 1 + f.n_noise;
+        let cols = n + wu;
+        let mut a = DMatrix::<f64>::zeros(n, n);
+        let mut b = DMatrix::<f64>::zeros(n, wu);
+        let mut into: Vec<Vec<(usize, f64)>> = vec![Vec::new(); f.nl.len()];
+        for (r, row) in f.derivs.iter().enumerate() {
+            for &(c, v) in row {
+                let c = c as usize;
+                if c < n {
+                    a[(r, c)] += v;
+                } else if c < cols {
+                    b[(r, c - n)] += v;
+                } else {
+                    into[c - cols].push((r, v));
+                }
+            }
+        }
+        // Nothing may read a tail state: then the other states' stages, and
+        // the operands, never see the ops.
+        let mut tail = vec![false; n];
+        for t in into.iter().flatten() {
+            tail[t.0] = true;
+        }
+        if (0..n).any(|c| tail[c] && a.column(c).iter().any(|&v| v != 0.0)) {
+            return None;
+        }
+        let linear = |row: &[(u32, f64)]| {
+            row.iter()
+                .all(|&(c, _)| (c as usize) < cols && (c as usize >= n || !tail[c as usize]))
+        };
+        // The ops' operands: rows over [y; u] that read no tail state, each
+        // kept once up to its sign.
+        let mut operand_rows: Vec<Vec<(u32, f64)>> = Vec::new();
+        let mut operand_slots: Vec<u32> = Vec::new();
+        let mut operand = |row: &[(u32, f64)], slot: u32| -> Option<Operand> {
+            if !linear(row) {
+                return None;
+            }
+            for (i, r) in operand_rows.iter().enumerate() {
+                if r.as_slice() == row {
+                    return Some((i, 1.0));
+                }
+                if r.len() == row.len() && r.iter().zip(row).all(|(p, q)| p.0 == q.0 && p.1 == -q.1)
+                {
+                    return Some((i, -1.0));
+                }
+            }
+            operand_rows.push(row.to_vec());
+            operand_slots.push(slot);
+            Some((operand_rows.len() - 1, 1.0))
+        };
+        let mut ops = Vec::with_capacity(f.nl.len());
+        for (_, op) in &f.nl {
+            ops.push(match op {
+                FoldedOp::Mul { a, b, slots } => TailOp::Mul {
+                    a: operand(a, slots.0)?,
+                    b: operand(b, slots.1)?,
+                },
+                FoldedOp::Fun {
+                    src,
+                    from,
+                    start,
+                    end,
+                } => TailOp::Fun {
+                    src: operand(src, *from)?,
+                    table: self.tables[*start as usize..*end as usize].to_vec(),
+                },
+            });
+        }
+        let nl: Vec<u32> = f.nl.iter().map(|o| o.0).collect();
+        let (extra, mirrors) = self.watched_rows(&f.rows, &nl, &linear)?;
+
+        let id = DMatrix::<f64>::identity(n, n);
+        let ha = &a * h;
+        let ha2 = &ha * &ha;
+        let ha3 = &ha2 * &ha;
+        let ha4 = &ha3 * &ha;
+        let m = &id + &ha + &ha2 / 2.0 + &ha3 / 6.0 + &ha4 / 24.0;
+        let k = (&id + &ha / 2.0 + &ha2 / 6.0 + &ha3 / 24.0) * &b * h;
+        // Rows over [y; u]: the state map [M K], the watched amplifiers
+        // C [M K] + [0 D], the operands at stages 2, 3, 4 and at the end.
+        let mut mk = DMatrix::<f64>::zeros(n, cols);
+        mk.view_mut((0, 0), (n, n)).copy_from(&m);
+        mk.view_mut((0, n), (n, wu)).copy_from(&k);
+        let over = |rows: &[&Vec<(u32, f64)>]| {
+            let mut c = DMatrix::<f64>::zeros(rows.len(), cols);
+            for (i, row) in rows.iter().enumerate() {
+                for &(col, v) in row.iter() {
+                    c[(i, col as usize)] += v;
+                }
+            }
+            c
+        };
+        // C [M K] + [0 D]: the y columns of C go through the step, the u
+        // columns are read directly.
+        let after = |c: &DMatrix<f64>, map: &DMatrix<f64>| {
+            let mut out = c.columns(0, n) * map;
+            let mut u = out.columns_mut(n, wu);
+            u += c.columns(n, wu);
+            out
+        };
+        let c_extra = over(
+            &extra
+                .iter()
+                .map(|&s| &f.rows[s as usize])
+                .collect::<Vec<_>>(),
+        );
+        let c_op = over(&operand_rows.iter().collect::<Vec<_>>());
+        let mut full = vec![mk.clone(), after(&c_extra, &mk)];
+        if !operand_rows.is_empty() {
+            // The stage states Y_s = S_s [y; u]: Y₂ = y + h/2 k₁, Y₃ = y + h/2 k₂,
+            // Y₄ = y + h k₃, with k_s = A Y_s + B u.
+            let mut s1 = DMatrix::<f64>::zeros(n, cols);
+            s1.view_mut((0, 0), (n, n)).copy_from(&id);
+            let mut ab = DMatrix::<f64>::zeros(n, cols);
+            ab.view_mut((0, 0), (n, n)).copy_from(&a);
+            ab.view_mut((0, n), (n, wu)).copy_from(&b);
+            let slope = |s: &DMatrix<f64>| {
+                let mut k = &a * s;
+                let mut u = k.columns_mut(n, wu);
+                u += &b;
+                k
+            };
+            let s2 = &s1 + slope(&s1) * (h / 2.0);
+            let s3 = &s1 + slope(&s2) * (h / 2.0);
+            let s4 = &s1 + slope(&s3) * h;
+            for s in [&s2, &s3, &s4, &mk] {
+                full.push(after(&c_op, s));
+            }
+        }
+        let rows: usize = full.iter().map(|p| p.nrows()).sum();
+        let mut col_major = vec![0.0; rows * cols];
+        let mut r0 = 0;
+        for part in &full {
+            for c in 0..cols {
+                for r in 0..part.nrows() {
+                    col_major[c * rows + r0 + r] = part[(r, c)];
+                }
+            }
+            r0 += part.nrows();
+        }
+        Some(LtiRk4 {
+            n,
+            wu,
+            h,
+            extra,
+            mirrors,
+            nl,
+            tail: Tail {
+                operands: operand_slots,
+                ops,
+                into,
+            },
+            step: Packed::from_col_major(&col_major, rows, cols),
+        })
+    }
+
+    /// The amplifiers the overload watch reads besides the states: a row
+    /// each (linear in [y; u], no tail state), or a mirror (an inverter of a
+    /// state, a row or a tail op, read from its source's place negated), or a
+    /// tail op's own place. None when one reads the tail otherwise.
+    pub(crate) fn watched_rows(
+        &self,
+        rows: &[Vec<(u32, f64)>],
+        nl: &[u32],
+        linear: &dyn Fn(&[Entry]) -> bool,
+    ) -> Option<Watched> {
+        use std::collections::{HashMap, HashSet};
+        let is_state: HashSet<u32> = self.states.iter().map(|s| s.0).collect();
+        let is_nl: HashSet<u32> = nl.iter().copied().collect();
+        // An inverter of an amplifier is minus that amplifier exactly.
+        let mut inverts: HashMap<u32, u32> = HashMap::new();
+        for op in &self.tape {
+            if let crate::compile::Op::Lin { out, start, end } = *op {
+                if let [t] = &self.terms[start as usize..end as usize] {
+                    if t.coef == -1.0 {
+                        inverts.insert(out, t.src);
+                    }
+                }
+            }
+        }
+        let amplifier: HashSet<u32> = self.amplifiers.iter().copied().collect();
+        let mut extra: Vec<u32> = Vec::new();
+        let mut mirrors: Vec<(u32, u32)> = Vec::new();
+        for &s in self
+            .amplifiers
+            .iter()
+            .filter(|s| !is_state.contains(s) && !is_nl.contains(s))
+        {
+            match inverts.get(&s) {
+                Some(&src) if amplifier.contains(&src) => mirrors.push((s, src)),
+                _ => extra.push(s),
+            }
+        }
+        // A mirror's source must have a place in the buffer; minus a mirror
+        // gets a row of its own.
+        let placed: HashSet<u32> = extra.iter().copied().collect();
+        mirrors.retain(|&(m, src)| {
+            let ok = is_state.contains(&src) || placed.contains(&src) || is_nl.contains(&src);
+            if !ok {
+                extra.push(m);
+            }
+            ok
+        });
+        if extra.iter().all(|&s| linear(&rows[s as usize])) {
+            Some((extra, mirrors))
+        } else {
+            None
+        }
+    }
+}
+
+impl LtiRk4 {
+    /// Length of a step buffer.
+    pub fn buf_len(&self) -> usize {
+        self.nl_at() + self.nl.len()
+    }
+
+    /// Where u starts in a buffer.
+    pub fn u_at(&self) -> usize {
+        self.n
+    }
+
+    /// Where the extra amplifier outputs start in a buffer.
+    pub fn extra_at(&self) -> usize {
+        self.n + self.wu
+    }
+
+    /// Where the tail's operands start: stages 2, 3, 4, then the end.
+    fn operands_at(&self) -> usize {
+        self.extra_at() + self.extra.len()
+    }
+
+    /// Where the tail ops' outputs start in a buffer.
+    pub fn nl_at(&self) -> usize {
+        self.operands_at() + 4 * self.tail.operands.len()
+    }
+
+    /// One step: `to`'s state and amplifier outputs from `from`'s state and
+    /// inputs (`to`'s u is left alone).
+    #[inline]
+    pub fn step(&self, from: &[f64], to: &mut [f64]) {
+        self.step
+            .gemv_split(&from[..self.n + self.wu], to, self.n, self.wu);
+        if !self.tail.ops.is_empty() {
+            self.tail_step(from, to);
+        }
+    }
+
+    /// The tail's share of a step: each op at the four stages into its
+    /// states, and at the end into its own place. The first stage's
+    /// operands are the end operands of `from`.
+    fn tail_step(&self, from: &[f64], to: &mut [f64]) {
+        let no = self.tail.operands.len();
+        let o = self.operands_at();
+        let end = o + 3 * no;
+        let w = self.nl_at();
+        let h6 = self.h / 6.0;
+        for (j, op) in self.tail.ops.iter().enumerate() {
+            let w1 = op.at(&from[end..end + no]);
+            let w2 = op.at(&to[o..o + no]);
+            let w3 = op.at(&to[o + no..o + 2 * no]);
+            let w4 = op.at(&to[o + 2 * no..o + 3 * no]);
+            let inc = h6 * (w1 + 2.0 * (w2 + w3) + w4);
+            for &(r, e) in &self.tail.into[j] {
+                to[r] += e * inc;
+            }
+            to[w + j] = op.at(&to[end..end + no]);
+        }
+    }
+
+    /// Fills the outputs of buffer `b` (the extra amplifiers, the end
+    /// operands, the tail ops) from the slot values of an evaluation at `b`'s
+    /// state.
+    pub fn store_outputs(&self, values: &[f64], b: &mut [f64]) {
+        let ea = self.extra_at();
+        for (j, &s) in self.extra.iter().enumerate() {
+            b[ea + j] = values[s as usize];
+        }
+        let end = self.operands_at() + 3 * self.tail.operands.len();
+        for (j, &s) in self.tail.operands.iter().enumerate() {
+            b[end + j] = values[s as usize];
+        }
+        let w = self.nl_at();
+        for (j, &s) in self.nl.iter().enumerate() {
+            b[w + j] = values[s as usize];
+        }
+    }
+}
+
+/// Rows per block of [`Packed`]: eight partial sums are four independent
+/// two-wide chains, enough to hide the adder's latency.
+const BLOCK: usize = 8;
+
+/// A matrix packed for its product with a vector: blocks of eight rows, each
+/// block stored column after column, so the kernel streams through it with
+/// the partial sums in registers and no bounds checks in the inner loop.
+#[derive(Debug, Clone)]
+struct Packed {
+    rows: usize,
+    cols: usize,
+    data: Vec<f64>,
+}
+
+impl Packed {
+    /// From a column-major rows × cols matrix.
+    fn from_col_major(m: &[f64], rows: usize, cols: usize) -> Packed {
+        let blocks = rows.div_ceil(BLOCK);
+        let mut data = vec![0.0; blocks * BLOCK * cols];
+        for blk in 0..blocks {
+            for c in 0..cols {
+                for j in 0..BLOCK {
+                    let r = blk * BLOCK + j;
+                    if r < rows {
+                        data[(blk * cols + c) * BLOCK + j] = m[c * rows + r];
+                    }
+                }
+            }
+        }
+        Packed { rows, cols, data }
+    }
+
+    /// The product P x, with rows below `split` written to `out[r]` and the
+    /// rest `gap` places further on.
+    #[inline]
+    fn gemv_split(&self, x: &[f64], out: &mut [f64], split: usize, gap: usize) {
+        let x = &x[..self.cols];
+        for (blk, chunk) in self.data.chunks_exact(BLOCK * self.cols).enumerate() {
+            let mut acc = [0.0f64; BLOCK];
+            for (col, &xc) in chunk.chunks_exact(BLOCK).zip(x) {
+                for j in 0..BLOCK {
+                    acc[j] += col[j] * xc;
+                }
+            }
+            let r0 = blk * BLOCK;
+            let end = (r0 + BLOCK).min(self.rows);
+            for (r, &a) in (r0..end).zip(&acc) {
+                out[if r < split { r } else { r + gap }] = a;
+            }
+        }
+    }
+}
