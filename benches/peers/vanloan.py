@@ -70,4 +70,5 @@ def main():
     print(f"Van Loan job (all outputs): median {times[3] * 1e3:.4f} ms (min {times[0] * 1e3:.4f}, max {times[-1] * 1e3:.4f})")
 
 
-main()
+if __name__ == "__main__":
+    main()

@@ -205,7 +205,14 @@ impl<'p> Watched<'p> for FoldedStepper {
 
     #[inline]
     fn check(&mut self, _m: &Machine<'p>, w: &mut Watch, t0: f64, t: f64) -> Check {
-        crate::lti::check_buffers(w, &self.bufs[self.cur ^ 1], &self.bufs[self.cur], t0, t)
+        crate::lti::check_buffers(
+            w,
+            &self.bufs[self.cur ^ 1],
+            &self.bufs[self.cur],
+            self.f.n,
+            t0,
+            t,
+        )
     }
 
     fn end_segment(&self, _m: &Machine<'p>, w: &mut Watch) {

@@ -218,7 +218,14 @@ impl<'p> Watched<'p> for LtiStepper {
     /// the step needs any bookkeeping at all.
     #[inline]
     fn check(&mut self, _m: &Machine<'p>, w: &mut Watch, t0: f64, t: f64) -> Check {
-        check_buffers(w, &self.bufs[self.cur ^ 1], &self.bufs[self.cur], t0, t)
+        check_buffers(
+            w,
+            &self.bufs[self.cur ^ 1],
+            &self.bufs[self.cur],
+            self.l.n,
+            t0,
+            t,
+        )
     }
 
     fn end_segment(&self, _m: &Machine<'p>, w: &mut Watch) {
@@ -251,16 +258,25 @@ pub(crate) fn layout_with_mirrors(
 
 /// An output can only pass the limit by passing its peak, and NaN fails
 /// every comparison: one branch-free scan of the buffer decides whether
-/// the step needs any bookkeeping at all.
+/// the step needs any bookkeeping at all. Only a state that is not finite
+/// ends the run (its first `n` values); another amplifier's is kept by the
+/// watch and reported when the run ends, as on the stage-wise path.
 #[inline]
-pub(crate) fn check_buffers(w: &mut Watch, prev: &[f64], now: &[f64], t0: f64, t: f64) -> Check {
+pub(crate) fn check_buffers(
+    w: &mut Watch,
+    prev: &[f64],
+    now: &[f64],
+    n: usize,
+    t0: f64,
+    t: f64,
+) -> Check {
     if !w.grew(now) {
         return Check {
             finite: true,
             latched: false,
         };
     }
-    if !now.iter().all(|v| v.is_finite()) {
+    if !now[..n].iter().all(|v| v.is_finite()) {
         return Check {
             finite: false,
             latched: false,
