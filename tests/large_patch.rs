@@ -98,8 +98,14 @@ fn load_validate_compile_and_run_do_linear_work() {
         small.lookups,
         large.lookups
     );
-    assert!(ra <= 3.3, "allocations grow {ra:.2} × for 3 × the elements (at most 3.3)");
-    assert!(rb <= 3.3, "allocated bytes grow {rb:.2} × for 3 × the elements (at most 3.3)");
+    assert!(
+        ra <= 3.3,
+        "allocations grow {ra:.2} × for 3 × the elements (at most 3.3)"
+    );
+    assert!(
+        rb <= 3.3,
+        "allocated bytes grow {rb:.2} × for 3 × the elements (at most 3.3)"
+    );
 }
 
 #[test]
@@ -112,7 +118,8 @@ fn a_30k_element_patch_runs_end_to_end_under_the_default_limits() {
         .current_dir(dir.path())
         .output()
         .unwrap();
-    let text = String::from_utf8_lossy(&out.stdout).to_string() + &String::from_utf8_lossy(&out.stderr);
+    let text =
+        String::from_utf8_lossy(&out.stdout).to_string() + &String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{text}");
     assert!(text.contains("stop: completed at t = 1 s"), "{text}");
     assert!(dir.path().join("out/traces.csv").exists());
@@ -124,5 +131,10 @@ fn a_30k_element_patch_runs_end_to_end_under_the_default_limits() {
         .unwrap();
     let text = String::from_utf8_lossy(&out.stderr).to_string();
     assert_eq!(out.status.code(), Some(2), "{text}");
-    assert!(text.contains("over the 1048576-byte limit for a patch file (raise it with --max-patch-size 5M"), "{text}");
+    assert!(
+        text.contains(
+            "over the 1048576-byte limit for a patch file (raise it with --max-patch-size 5M"
+        ),
+        "{text}"
+    );
 }

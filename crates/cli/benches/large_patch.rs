@@ -19,13 +19,17 @@ fn large(c: &mut Criterion) {
         let text = big_patch::big_patch(blocks);
         let n = 1 + 10 * blocks;
         g.throughput(Throughput::Elements(n as u64));
-        g.bench_with_input(BenchmarkId::new("load_validate_compile", n), &text, |b, t| {
-            b.iter(|| {
-                let p = anacomp_patch::load_str("big.yaml", t).unwrap();
-                let (net, _) = validate(&p, ValidateOptions::default()).unwrap();
-                Program::compile(&net).unwrap()
-            })
-        });
+        g.bench_with_input(
+            BenchmarkId::new("load_validate_compile", n),
+            &text,
+            |b, t| {
+                b.iter(|| {
+                    let p = anacomp_patch::load_str("big.yaml", t).unwrap();
+                    let (net, _) = validate(&p, ValidateOptions::default()).unwrap();
+                    Program::compile(&net).unwrap()
+                })
+            },
+        );
         let p = anacomp_patch::load_str("big.yaml", &text).unwrap();
         let (net, _) = validate(&p, ValidateOptions::default()).unwrap();
         g.bench_with_input(BenchmarkId::new("load", n), &text, |b, t| {

@@ -63,7 +63,9 @@ fn main() {
     let blocks: usize = match std::env::args().nth(1).map(|a| a.parse()) {
         Some(Ok(b)) => b,
         _ => {
-            eprintln!("usage: big_patch BLOCKS   (writes a patch of 1 + 10 × BLOCKS elements to stdout)");
+            eprintln!(
+                "usage: big_patch BLOCKS   (writes a patch of 1 + 10 × BLOCKS elements to stdout)"
+            );
             std::process::exit(2);
         }
     };

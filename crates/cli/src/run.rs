@@ -299,7 +299,9 @@ pub fn main(a: RunArgs) -> anyhow::Result<ExitCode> {
         .peaks
         .iter()
         .map(|p| {
-            let id = *by_name.get(p.element.as_str()).expect("peaks name elements");
+            let id = *by_name
+                .get(p.element.as_str())
+                .expect("peaks name elements");
             let e = net.element(id);
             PeakRow {
                 element: &p.element,

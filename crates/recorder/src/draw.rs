@@ -109,13 +109,18 @@ pub(crate) fn encode_png_in_place(
     for y in (0..h).rev() {
         let (upper, lower) = rgb.split_at_mut(y * stride);
         let row = &mut lower[..stride];
-        let above: &[u8] = if y == 0 { &[] } else { &upper[(y - 1) * stride..] };
+        let above: &[u8] = if y == 0 {
+            &[]
+        } else {
+            &upper[(y - 1) * stride..]
+        };
         let same_up = if y == 0 {
             row.iter().filter(|&&b| b == 0).count()
         } else {
             same(row, above)
         };
-        let same_left = same(&row[3..], &row[..stride - 3]) + row[..3].iter().filter(|&&b| b == 0).count();
+        let same_left =
+            same(&row[3..], &row[..stride - 3]) + row[..3].iter().filter(|&&b| b == 0).count();
         if same_up >= same_left {
             kinds[y] = 2;
             if y > 0 {
@@ -182,7 +187,10 @@ fn difference(out: &mut [u8], a: &[u8], b: &[u8]) {
 /// One PNG chunk: length, type, data, CRC of type and data.
 fn chunk(out: &mut Vec<u8>, kind: &[u8; 4], data: &[u8]) -> Result<(), RecorderError> {
     let len = u32::try_from(data.len()).map_err(|_| RecorderError::Render {
-        message: format!("a PNG chunk of {} bytes is over the format's 4 GiB", data.len()),
+        message: format!(
+            "a PNG chunk of {} bytes is over the format's 4 GiB",
+            data.len()
+        ),
     })?;
     out.extend_from_slice(&len.to_be_bytes());
     out.extend_from_slice(kind);

@@ -11,8 +11,8 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::HPos;
 
 use crate::draw::{
-    cap_height, encode_png_in_place, fill_rect, fit_label, line, pen, plot_err, put_text, put_text_mid,
-    render_rgb, text_width, Canvas, ALARM_RED, INK, INK_SOFT,
+    cap_height, encode_png_in_place, fill_rect, fit_label, line, pen, plot_err, put_text,
+    put_text_mid, render_rgb, text_width, Canvas, ALARM_RED, INK, INK_SOFT,
 };
 use crate::scale::{fmt_num, fmt_tick, minor_count, nice_step, ticks};
 use crate::{write_atomic, RecorderError};

@@ -14,8 +14,8 @@ use plotters_backend::BackendCoord;
 use plotters_backend::DrawingErrorKind;
 
 use crate::draw::{
-    encode_png_in_place, fill_rect, fit_label, line, pen, plot_err, put_text, put_text_mid, render_rgb,
-    text_width, Canvas, INK,
+    encode_png_in_place, fill_rect, fit_label, line, pen, plot_err, put_text, put_text_mid,
+    render_rgb, text_width, Canvas, INK,
 };
 use crate::font::FAMILY;
 use crate::scale::fmt_num;

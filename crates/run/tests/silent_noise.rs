@@ -18,7 +18,8 @@ fn load_text(name: &str, text: &str) -> (Netlist, Program) {
 }
 
 fn fig16() -> (Netlist, Program) {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../patchboards/er1193-fig16.yaml");
+    let path =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../patchboards/er1193-fig16.yaml");
     let text = std::fs::read_to_string(&path).unwrap();
     load_text("er1193-fig16.yaml", &text)
 }
@@ -61,7 +62,10 @@ fn figure16_default_run_takes_the_steps_its_dynamics_need() {
     let tight = Solver::dopri5(1e-12, 1e-15).unwrap();
     let reference = run(&net, &prog, &all(Some(tight))).unwrap();
     let (d, at) = worst(&default, &reference);
-    eprintln!("default run: {} steps; vs dopri5 rtol 1e-12: {d:e} of the peak at {at}", default.stats.steps);
+    eprintln!(
+        "default run: {} steps; vs dopri5 rtol 1e-12: {d:e} of the peak at {at}",
+        default.stats.steps
+    );
     assert!(
         d < 1e-8,
         "default run vs dopri5 rtol 1e-12: {d:e} of the peak at {at} (tolerance 1e-8 of each trace's peak)"
@@ -79,7 +83,8 @@ fn figure16_default_run_takes_the_steps_its_dynamics_need() {
 const OSC: &str = "title: t\nmachine: { preset: er1193 }\nelements:\n  - {id: A, kind: integrator, ic: 0.5, inputs: [{from: B}, {from: PW}]}\n  - {id: B, kind: integrator, inputs: [{from: C}]}\n  - {id: C, kind: inverter, inputs: [{from: A}]}\n";
 
 fn steps_of(extra: &str, record: Record) -> Run {
-    let text = format!("{OSC}{extra}run: {{noise_clock: 0.001, modes: [{{mode: op, duration: 2}}]}}\n");
+    let text =
+        format!("{OSC}{extra}run: {{noise_clock: 0.001, modes: [{{mode: op, duration: 2}}]}}\n");
     let (net, prog) = load_text("t.yaml", &text);
     run(
         &net,
@@ -111,7 +116,11 @@ fn only_an_audible_generator_pins_the_step() {
     // Recorded, the unread generator is heard: its trace is the held noise,
     // so its ticks still end the steps.
     let r = steps_of(unread, Record::All);
-    assert!(r.stats.steps >= 2_000, "unread but recorded: {} steps", r.stats.steps);
+    assert!(
+        r.stats.steps >= 2_000,
+        "unread but recorded: {} steps",
+        r.stats.steps
+    );
     let w = r.trace("W").unwrap();
     assert!(w.iter().filter(|&&v| v != 0.0).count() > w.len() / 2);
 }
