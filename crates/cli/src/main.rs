@@ -53,7 +53,7 @@ struct Cli {
     #[arg(long, global = true, value_name = "N", value_parser = anacomp_guard::parse_count)]
     max_points: Option<u64>,
     /// The largest patch file that may be read (e.g. 64M; default 32M, about
-    /// 130,000 elements); the YAML parser's node budget scales with it.
+    /// 190,000 elements); the YAML parser's node budget scales with it.
     #[arg(long, global = true, value_name = "SIZE", value_parser = anacomp_guard::parse_bytes)]
     max_patch_size: Option<u64>,
 }

@@ -120,9 +120,9 @@ impl Budget {
     /// About five minutes of a Figure 16-sized patch on two cores, 1 GiB,
     /// and 10⁵ grid points: far above every study the report made, far
     /// below what would abort or hang the machine. A patch file of at most
-    /// 32 MiB: about 130,000 elements written as the shipped patchboards
-    /// are (Figure 16 is 40 KiB), whose load, validation and compilation
-    /// hold about 10 bytes of memory per byte of text
+    /// 32 MiB: about 190,000 elements written as the shipped patchboards
+    /// are (Figure 16 is 33 KB), whose load, validation and compilation
+    /// hold 15 to 25 bytes of memory per byte of text
     /// (docs/performance.md, "Large patches").
     pub const DEFAULT: Budget = Budget {
         max_steps: 2_000_000_000,

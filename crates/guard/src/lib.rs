@@ -6,9 +6,10 @@
 //! few mechanisms that make that true everywhere at once, so no command can
 //! forget one of them:
 //!
-//! - [`Budget`]: limits on steps, memory and grid points, checked before
-//!   any work starts, whose errors name the number, the limit and the
-//!   option that raises it (`--max-steps`, `--max-memory`, `--max-points`).
+//! - [`Budget`]: limits on steps, memory, grid points and the size of a
+//!   patch file, checked before any work starts, whose errors name the
+//!   number, the limit and the option that raises it (`--max-steps`,
+//!   `--max-memory`, `--max-points`, `--max-patch-size`).
 //! - [`read_capped`]: every file read has a size cap; a directory is
 //!   refused and a device or pipe is read only up to the cap. Each file read
 //!   is remembered as an input of the process (by device and inode).

@@ -11,7 +11,7 @@ use crate::spelling::nearest;
 /// The default cap on a patch file (`--max-patch-size`): anything past it is
 /// refused before parsing, so a wrong file (a trace dump, a binary) cannot
 /// eat memory. The patchboards of the report are a few kilobytes; a
-/// generated patch of 100,000 elements is about 24 MiB.
+/// generated patch of 100,000 elements is about 17 MB.
 pub const MAX_PATCH_BYTES: u64 = anacomp_guard::Budget::DEFAULT.max_patch_bytes;
 
 /// The cap in force: the process's budget (the command line's
