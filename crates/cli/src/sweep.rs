@@ -7,11 +7,13 @@
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use anacomp_netlist::{validate, ElementKind, Netlist, ValidateOptions};
+use anacomp_netlist::{validate, ElementKind, Netlist, Part, ValidateOptions};
 use anacomp_patch::{PatchFile, Sp};
 use anacomp_recorder::{eng, Align, Table};
 use anacomp_run::{Curve, Sheet};
-use anacomp_scaling::{apply_settings, forward, GainRule, MaxValues, PotSheet};
+use anacomp_scaling::{
+    apply_settings, apply_settings_to_netlist, forward, GainRule, MaxValues, PotSheet,
+};
 use anacomp_shard::Command;
 use anacomp_stats::{output_stats, PointResult, PointRow, StatsRequest, SweepPoints};
 use clap::Args;
@@ -111,7 +113,9 @@ enum Knob {
 /// grid point starts from.
 struct Board {
     net: Netlist,
-    file: PatchFile,
+    /// The patch as loaded: each point edits a copy of its file, keeping
+    /// its source for the locations of any diagnostic.
+    patch: anacomp_patch::Patch,
     knobs: Vec<Knob>,
     sheets: Option<(
         PotSheet,
@@ -174,7 +178,7 @@ pub fn main(a: SweepArgs) -> anyhow::Result<ExitCode> {
             file: &l.file.name,
             sheets: text.file.sheets.as_ref(),
         };
-        boards.push(board(&a, &axes, net, patch.file, &mut fwd, at)?);
+        boards.push(board(&a, &axes, net, patch, &mut fwd, at)?);
     }
     let needs_sheets = boards[0].sheets.is_some();
     // The observation time of the first board, for every board.
@@ -263,7 +267,11 @@ pub fn main(a: SweepArgs) -> anyhow::Result<ExitCode> {
         let b = &boards[index as usize / grid.len()];
         let vals = &grid[index as usize % grid.len()];
         let (net, knobs) = (&b.net, &b.knobs);
-        let mut file: PatchFile = b.file.clone();
+        // The point's netlist: the board's with the point's settings written
+        // in, or, where the patch file's validation must judge a setting,
+        // the board's file edited and validated again.
+        let mut point_net = net.clone();
+        let mut file: Option<PatchFile> = None;
         if let Some((sheet, max, coeffs, uses)) = &b.sheets {
             let mut c = coeffs.clone();
             let mut any = false;
@@ -284,7 +292,9 @@ pub fn main(a: SweepArgs) -> anyhow::Result<ExitCode> {
                         u.needed_gain
                     );
                 }
-                file = apply_settings(&file, net, &res)?.0;
+                if apply_settings_to_netlist(&mut point_net, &res).is_none() {
+                    file = Some(apply_settings(&b.patch.file, net, &res)?.0);
+                }
             }
         }
         for (k, v) in knobs.iter().zip(vals) {
@@ -292,10 +302,18 @@ pub fn main(a: SweepArgs) -> anyhow::Result<ExitCode> {
                 if !(0.0..=1.0).contains(v) {
                     anyhow::bail!("pot setting {v} is outside [0, 1]");
                 }
-                file.elements.value[*i].value.setting = Some(Sp::new(*v));
+                if let Part::Pot { setting, .. } = &mut point_net.elements[*i].part {
+                    *setting = *v;
+                }
+                if let Some(f) = &mut file {
+                    f.elements.value[*i].value.setting = Some(Sp::new(*v));
+                }
             }
         }
-        let n = reload(&file)?;
+        let n = match file {
+            Some(f) => reload(&b.patch, f)?,
+            None => point_net,
+        };
         let res = output_stats(&n, &req)?;
         Ok(res.into_iter().map(PointRow::from).collect())
     };
@@ -418,7 +436,7 @@ fn board(
     a: &SweepArgs,
     axes: &[Axis],
     net: Netlist,
-    file: PatchFile,
+    patch: anacomp_patch::Patch,
     fwd: &mut Option<sheets::Forward>,
     at: PatchSheets,
 ) -> anyhow::Result<Board> {
@@ -480,7 +498,7 @@ fn board(
     };
     Ok(Board {
         net,
-        file,
+        patch,
         knobs,
         sheets,
     })
@@ -763,9 +781,13 @@ pub fn render(
     Ok(())
 }
 
-fn reload(file: &PatchFile) -> anyhow::Result<Netlist> {
-    let text = anacomp_patch::to_yaml(file).map_err(|e| anyhow::anyhow!(e))?;
-    let p = anacomp_patch::load_str("sweep.yaml", &text)?;
+/// A point's netlist: the board's patch with the point's file, validated
+/// as it is (no YAML written and parsed again per point).
+fn reload(board: &anacomp_patch::Patch, file: PatchFile) -> anyhow::Result<Netlist> {
+    let p = anacomp_patch::Patch {
+        source: board.source.clone(),
+        file,
+    };
     Ok(validate(&p, ValidateOptions::default())
         .map_err(|e| anyhow::anyhow!("{e}"))?
         .0)

@@ -51,7 +51,9 @@ pub use max_values::{
     NICE_MANTISSAS, TARGET_PEAK,
 };
 pub use monomial::Monomial;
-pub use patch_pass::{apply_settings, rescale_amplitudes, time_scale_patch};
+pub use patch_pass::{
+    apply_settings, apply_settings_to_netlist, rescale_amplitudes, time_scale_patch,
+};
 pub use pots::{Pot, PotExpression, PotSheet, PotStatus, PrintedNumber, Sign};
 pub use reverse::{reverse, PotFit, Reverse};
 pub use time_scale::{integrator_gain_multiplier, time_multiplier, TimeScale};

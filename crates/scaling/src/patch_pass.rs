@@ -386,3 +386,61 @@ pub fn apply_settings(
     }
     Ok((out, changed))
 }
+
+/// The forward settings written into a netlist directly, where that gives
+/// what [`apply_settings`] and a new validation would: each pot's setting,
+/// and the gain of every input it feeds. None, with `net` left part-way,
+/// when the patch file's validation must judge (a setting outside [0, 1], a
+/// gain on an input without a resistor or not offered by the machine, a pot
+/// that feeds nothing); the caller then takes [`apply_settings`].
+pub fn apply_settings_to_netlist(net: &mut Netlist, settings: &ForwardResult) -> Option<()> {
+    for s in &settings.settings {
+        let Some(pot_idx) = net
+            .elements
+            .iter()
+            .position(|e| e.kind() == ElementKind::Pot && e.number == Some(s.number))
+        else {
+            continue;
+        };
+        if !(0.0..=1.0).contains(&s.setting) || !offered(&net.machine.gains, s.gain) {
+            return None;
+        }
+        match &mut net.elements[pot_idx].part {
+            Part::Pot { setting, .. } => *setting = s.setting,
+            _ => return None,
+        }
+        let pot = anacomp_netlist::ElementId(pot_idx as u32);
+        let mut fed = 0;
+        for e in net.elements.iter_mut() {
+            match &mut e.part {
+                Part::Summer { inputs }
+                | Part::Integrator { inputs, .. }
+                | Part::Comparator { inputs, .. }
+                | Part::Limiter { inputs, .. } => {
+                    for i in inputs.iter_mut().filter(|i| i.source == pot) {
+                        i.gain = s.gain;
+                        fed += 1;
+                    }
+                }
+                // No input resistor: only a gain of 1 is the patch as written.
+                part @ (Part::Inverter { .. }
+                | Part::Pot { .. }
+                | Part::Function { .. }
+                | Part::Multiplier { .. }
+                | Part::Switch { .. }
+                | Part::TrackHold { .. }
+                | Part::Noise { .. }
+                | Part::Reference { .. }
+                | Part::TimeBase { .. }) => {
+                    if s.gain != 1.0 && part.inputs().iter().any(|i| i.source == pot) {
+                        return None;
+                    }
+                }
+            }
+        }
+        if fed == 0 {
+            return None;
+        }
+    }
+    Some(())
+}

@@ -68,3 +68,54 @@ fn time_scaling_keeps_the_physical_traces() {
         assert_same(&physical(OSC), &physical(&text), 1e-10);
     }
 }
+
+/// Writing forward settings into a netlist gives the netlist the patch file
+/// edited and validated again gives (the sweep takes the first, per point);
+/// and where the file's validation must judge, it declines.
+#[test]
+fn settings_into_the_netlist_equal_the_file_edited_and_validated() {
+    use anacomp_scaling::{
+        apply_settings, apply_settings_to_netlist, ForwardResult, PotSetting, Sign,
+    };
+    let set = |number, setting, gain| PotSetting {
+        number,
+        value: setting * gain,
+        setting,
+        gain,
+        sign: Sign::Plus,
+        low: false,
+    };
+    let text = include_str!("../../../patchboards/er1193-fig16.yaml");
+    let p = anacomp_patch::load_str("fig16.yaml", text).unwrap();
+    let (net, _) = validate(&p, ValidateOptions::default()).unwrap();
+    let res = ForwardResult {
+        settings: vec![set(23, 0.3, 4.0), set(14, 0.21, 1.0), set(18, 0.5, 10.0)],
+        unsettable: vec![],
+    };
+    let mut direct = net.clone();
+    assert!(apply_settings_to_netlist(&mut direct, &res).is_some());
+    let (file, _) = apply_settings(&p.file, &net, &res).unwrap();
+    let edited = anacomp_patch::Patch {
+        source: p.source.clone(),
+        file,
+    };
+    let (via_file, _) = validate(&edited, ValidateOptions::default()).unwrap();
+    assert_eq!(direct.elements.len(), via_file.elements.len());
+    for (a, b) in direct.elements.iter().zip(&via_file.elements) {
+        assert_eq!(
+            format!("{:?}", a.part),
+            format!("{:?}", b.part),
+            "{}",
+            a.name
+        );
+    }
+    // A gain the machine does not offer, and a setting past the dial: the
+    // file's validation decides.
+    for bad in [set(23, 0.3, 3.0), set(23, 1.5, 1.0)] {
+        let res = ForwardResult {
+            settings: vec![bad],
+            unsettable: vec![],
+        };
+        assert!(apply_settings_to_netlist(&mut net.clone(), &res).is_none());
+    }
+}
