@@ -76,9 +76,20 @@ impl ExactModel {
         }
         let k = k + extra;
         let (mut phi, mut p) = self.van_loan(q, t / f64::powi(2.0, k as i32));
+        // The doublings in place: three products a doubling into buffers
+        // kept across them, not six fresh matrices.
+        let n = self.n();
+        let (mut phi_p, mut phi_t, mut phi2) = (
+            DMatrix::<f64>::zeros(n, n),
+            DMatrix::<f64>::zeros(n, n),
+            DMatrix::<f64>::zeros(n, n),
+        );
         for _ in 0..k {
-            p = &p + &phi * &p * phi.transpose();
-            phi = &phi * &phi;
+            phi_p.gemm(1.0, &phi, &p, 0.0);
+            phi.transpose_to(&mut phi_t);
+            p.gemm(1.0, &phi_p, &phi_t, 1.0);
+            phi2.gemm(1.0, &phi, &phi, 0.0);
+            std::mem::swap(&mut phi, &mut phi2);
         }
         // P is symmetric; rounding is not: keep the mean of the two halves.
         let p = (&p + p.transpose()) * 0.5;
