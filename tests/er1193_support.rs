@@ -24,13 +24,8 @@ pub fn load(rel: &str) -> Netlist {
 }
 
 /// Figure 16 as the flight and cross-flow patches were derived from it: the
-/// earlier reading, now the variant `appendix-signs` (docs/results.md, "On
-/// which reading").
+/// default reading, as written (docs/results.md, "On which reading"; the
+/// derive scripts of patchboards/tools read the patch as written).
 pub fn fig16_derived_from() -> Netlist {
-    let patch = anacomp_patch::load_file(&repo(FIG16))
-        .map(|p| p.variant("appendix-signs").expect("the variant"))
-        .unwrap_or_else(|e| panic!("{FIG16} does not load: {e}"));
-    validate(&patch, ValidateOptions::default())
-        .unwrap_or_else(|e| panic!("{FIG16} does not validate:\n{e}"))
-        .0
+    load(FIG16)
 }

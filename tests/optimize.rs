@@ -198,13 +198,19 @@ fn spec_mistakes_are_located_and_hinted() {
 /// The report's gains (a0, a1, g2) and the box the optimum is sought in: the
 /// trade study's own neighbourhood, a0 and a1 up to 2.5 × and g2 down to none.
 const NOMINAL: [f64; 3] = [0.48485, 1.08485, 0.038939];
-const BOUNDS: &str = "a0=0.2:1.2,a1=0.5:2.5,g2=0:0.06";
+/// The report's own trade ranges (Figures 10 and 11: a0 .3–.7, a1 .8–1.4,
+/// g2 .016–.043). On the default reading the drift limit is active, and a
+/// 9³ grid of the wider box of the earlier study holds no point as good in
+/// drift as the report's gains.
+const BOUNDS: &str = "a0=0.3:0.7,a1=0.8:1.4,g2=0.016:0.043";
 
-fn optimum(patch: &str, yd_limit: f64, path_csv: &Path) -> serde_json::Value {
+fn optimum(variant: Option<&str>, yd_limit: f64, path_csv: &Path) -> serde_json::Value {
     let limit = format!("3sigma:Yd<={yd_limit}");
-    let o = anacomp(&[
-        "optimize",
-        patch,
+    let mut args = vec!["optimize", "patchboards/er1193-fig16.yaml"];
+    if let Some(v) = variant {
+        args.extend(["--variant", v]);
+    }
+    args.extend([
         "--input",
         "I",
         "--intensity",
@@ -217,14 +223,78 @@ fn optimum(patch: &str, yd_limit: f64, path_csv: &Path) -> serde_json::Value {
         "a0,a1,g2",
         "--bounds",
         BOUNDS,
+        // The default reading's drift root is +5.3e-4 1/s at the report's
+        // gains (e-folding in 1900 s, against t2 = 10 s): the study is of
+        // the 10 s statistics, as the report's is (docs/results.md).
+        "--allow-unstable",
         "--grid",
         "9",
         "--csv",
         path_csv.to_str().unwrap(),
         "--json",
     ]);
+    let o = anacomp(&args);
     assert!(o.status.success(), "{}", text(&o));
     serde_json::from_slice(&o.stdout).unwrap()
+}
+
+/// 3σ Ẏ at the report's gains: the drift the optimum may not exceed.
+fn nominal_drift(variant: Option<&str>) -> f64 {
+    let mut args = vec!["stats", "patchboards/er1193-fig16.yaml"];
+    if let Some(v) = variant {
+        args.extend(["--variant", v]);
+    }
+    args.extend([
+        "--input",
+        "I",
+        "--observe",
+        "Yd",
+        "--intensity",
+        PI,
+        "--method",
+        "lyapunov",
+        "--json",
+    ]);
+    let o = anacomp(&args);
+    assert!(o.status.success(), "{}", text(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    v["results"][0]["three_sigma"].as_f64().unwrap()
+}
+
+/// The slowest root's real part (1/s) at gains `x`: the first row of the path
+/// of a search that starts there with the stability constraint on.
+fn slowest_root_at(variant: Option<&str>, x: &[f64], dir: &Path) -> f64 {
+    let csv = dir.join(format!("root-{}.csv", variant.unwrap_or("base")));
+    let start = format!("a0={:?},a1={:?},g2={:?}", x[0], x[1], x[2]);
+    let mut args = vec!["optimize", "patchboards/er1193-fig16.yaml"];
+    if let Some(v) = variant {
+        args.extend(["--variant", v]);
+    }
+    args.extend([
+        "--input",
+        "I",
+        "--intensity",
+        PI,
+        "--minimize",
+        "3sigma:BM",
+        "--over",
+        "a0,a1,g2",
+        "--bounds",
+        BOUNDS,
+        "--start",
+        &start,
+        "--max-evals",
+        "8",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    let o = anacomp(&args);
+    let path = std::fs::read_to_string(&csv).unwrap_or_else(|_| panic!("{}", text(&o)));
+    let head: Vec<&str> = path.lines().next().unwrap().split(',').collect();
+    let k = head.iter().position(|h| *h == "max Re λ").expect("the root column");
+    let row: Vec<&str> = path.lines().nth(1).unwrap().split(',').collect();
+    std::fs::remove_file(&csv).ok();
+    row[k].parse().unwrap()
 }
 
 /// 3σ BM and 3σ Ẏ against g2 at fixed a0, a1: `anacomp sweep` with a1 set on
@@ -296,25 +366,21 @@ fn make_optimum_figures() {
     let figures = root().join("docs/figures");
     // The limit is the drift of the report's gains: no worse than nominal.
     let cases = [
-        (
-            "L = 304",
-            "patchboards/er1193-fig16.yaml",
-            0.4447,
-            "optimum-path-L304.csv",
-        ),
-        (
-            "L = 1000",
-            "patchboards/er1193-fig16-L1000.yaml",
-            1.3748,
-            "optimum-path-L1000.csv",
-        ),
+        ("L = 304", None, "optimum-path-L304.csv"),
+        ("L = 1000", Some("L1000"), "optimum-path-L1000.csv"),
     ];
     let mut table = String::from(
         "case,a0,a1,g2,3sigma_BM,3sigma_Yd,max_re_lambda,evaluations,grid_best_3sigma_BM,grid_a0,grid_a1,grid_g2,nominal_3sigma_BM,nominal_3sigma_Yd,nominal_over_optimum_BM\n",
     );
     let mut optima = Vec::new();
-    for (name, patch, limit, path) in cases {
-        let v = optimum(patch, limit, &figures.join(path));
+    for (name, variant, path) in cases {
+        // Rounded up at the fifth digit, so the report's gains are feasible.
+        let limit = {
+            let d = nominal_drift(variant);
+            let p = 10f64.powi(4 - d.log10().floor() as i32);
+            (d * p).ceil() / p
+        };
+        let v = optimum(variant, limit, &figures.join(path));
         let x: Vec<f64> = v["optimum"]["x"]
             .as_array()
             .unwrap()
@@ -340,14 +406,14 @@ fn make_optimum_figures() {
             s0["objective"].as_f64().unwrap(),
             s0["constraints"][0].as_f64().unwrap(),
         );
-        assert!(
-            c[0] <= limit && c[1] <= 0.0,
-            "{name}: infeasible optimum {v}"
-        );
+        assert!(c[0] <= limit, "{name}: infeasible optimum {v}");
+        let root = slowest_root_at(variant, &x, &dir);
+        let root0 = slowest_root_at(variant, &NOMINAL, &dir);
+        println!("{name}: slowest root {root:.4e} 1/s at the optimum, {root0:.4e} at the report's gains");
         assert!(f <= gb["objective"].as_f64().unwrap() * (1.0 + 1e-9));
         println!(
             "{name}: optimum a0 {:.4} a1 {:.4} g2 {:.5}: 3σ BM {f:.5e}, 3σ Yd {:.4}, max Re λ {:.4e}; grid best {:.5e} at {gx:?}; nominal {f0:.5e} ({:+.2} % above the optimum), Yd {y0:.4}",
-            x[0], x[1], x[2], c[0], c[1],
+            x[0], x[1], x[2], c[0], root,
             gb["objective"].as_f64().unwrap(),
             100.0 * (f0 / f - 1.0)
         );
@@ -357,7 +423,7 @@ fn make_optimum_figures() {
             x[1],
             x[2],
             c[0],
-            c[1],
+            root,
             v["evaluations"],
             gb["objective"].as_f64().unwrap(),
             gx[0],

@@ -21,7 +21,7 @@ where the cross-flow's centre of pressure is put (with the linear load's).
 On the machine: |a| is a function generator (a diode absolute-value
 circuit, exact as a three-point table), a|a| a multiplier, k a_m a pot, and a
 summer and an inverter give -a_N and +a_N to the pots that read a before
-(5, 43 from +a; 10, 31 from -a). The a meter of the g4 loop (pot 58) still
+(each from the a_N of the sign it read a with). The a meter of the g4 loop (pot 58) still
 reads a. Every other element, the impulse ICs and the run are Figure 16's.
 """
 
@@ -50,7 +50,10 @@ DST = os.path.join(ROOT, "patchboards", "er1193-fig16-crossflow.yaml")
 
 K = 4.5  # per rad: C_Naa / C_Na
 ALPHA_M = 0.2  # rad, Figure 16's alpha_m
-REWIRE = {"P5": "alphaN", "P43": "alphaN", "P10": "alphaN_n", "P31": "alphaN_n"}
+# The pots of the aerodynamic terms; each reads a_N of the sign it read a with
+# (the readings differ in pot 43's: +a in the earlier one, -a in the default).
+AERO = ["P5", "P10", "P31", "P43"]
+SIGNED = {"alpha": "alphaN", "alpha_n": "alphaN_n"}
 
 
 def main():
@@ -109,9 +112,11 @@ def main():
     elements = []
     for e in fig16["elements"]:
         e = dict(e)
-        if e["id"] in REWIRE:
+        if e["id"] in AERO:
             old = e["input"]
-            e["input"] = REWIRE[e["id"]]
+            if old not in SIGNED:
+                sys.exit(f"{e['id']} reads {old}, not alpha or alpha_n: the cross-flow rewiring needs a look")
+            e["input"] = SIGNED[old]
             e["note"] = (e.get("note", "") + "; " if e.get("note") else "") + f"cross-flow: reads {e['input']} (Figure 16: {old})"
         elements.append(e)
         if e["id"] == "alpha_n":
@@ -122,7 +127,7 @@ def main():
         "notes": Block(
             "Derived by patchboards/tools/derive-crossflow.py from er1193-fig16.yaml (rerun it when that\n"
             "patch changes). Added: absA (|a|), Mcf (a|a|), Pcf (k a_m, k = 4.5 per rad), alphaN_n and alphaN\n"
-            "(-a_N, +a_N, a_N = a + k a|a|). Rewired to a_N: pots 5, 43 (from +a) and 10, 31 (from -a).\n"
+            "(-a_N, +a_N, a_N = a + k a|a|). Rewired to a_N: pots 5, 10, 31, 43, each to the sign of a it read.\n"
             "Everything else is Figure 16's, the 10 x impulse included, except that the impulse run's\n"
             "overloads (A1dd: the cross-flow term adds to the 10 x impulse's first instant) are rescaled\n"
             "by anacomp scale suggest --apply --only-overloads (amplitude scaling: the model is unchanged).\n"
