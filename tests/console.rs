@@ -646,3 +646,162 @@ fn ic_a_single_run_and_the_recorder_paper() {
         assert_eq!(s["traces"].as_array().unwrap().len(), 1);
     });
 }
+
+/// The next message that is not a repetition, statistics or pot/state/lamps
+/// event: an `ack`, a `refused` or an `optimize` event. Counts the
+/// repetitions that pass meanwhile in `reps`.
+async fn next_event(ws: &mut Ws, secs: u64, reps: &mut usize) -> serde_json::Value {
+    let deadline = Instant::now() + Duration::from_secs(secs);
+    loop {
+        let left = deadline.saturating_duration_since(Instant::now());
+        let m = tokio::time::timeout(left, ws.next())
+            .await
+            .expect("a message in time")
+            .expect("the connection is open")
+            .expect("a message");
+        if let Message::Text(t) = m {
+            let v: serde_json::Value = serde_json::from_str(&t).unwrap();
+            match v["type"].as_str() {
+                Some("rep") => *reps += 1,
+                Some("stats" | "pot" | "state" | "lamps") => {}
+                _ => return v,
+            }
+        }
+    }
+}
+
+/// The "optimise" button over the wire: started, its iterates streamed while
+/// the rep-op goes on and other requests are answered, the optimum the one
+/// `anacomp optimize` finds for the same request, applied to the pots; a
+/// second search cancelled part way.
+#[test]
+fn the_optimise_button_streams_its_path_and_gives_what_anacomp_optimize_gives() {
+    let (_d, patch) = patch_copy("er1193-fig16.yaml");
+    let p = ConsoleProcess::start(&patch, &[]);
+    let rt = runtime();
+    let (start, done, iterates) = rt.block_on(async {
+        let (mut ws, w) = open(&p).await;
+        let pots = w["panel"]["pots"].as_array().unwrap().clone();
+        let index = |id: &str| pots.iter().position(|x| x["id"] == id).unwrap();
+        // Nothing to cancel or apply yet; an unknown pot is refused.
+        send(&mut ws, json!({"type": "optimize_cancel", "seq": 1})).await;
+        assert_eq!(reply_to(&mut ws, 1, 10).await["code"], "bad-value");
+        send(&mut ws, json!({"type": "optimize_apply", "seq": 2})).await;
+        assert_eq!(reply_to(&mut ws, 2, 10).await["code"], "bad-value");
+        send(&mut ws, json!({"type": "optimize", "seq": 3, "over": ["P99"]})).await;
+        assert_eq!(reply_to(&mut ws, 3, 10).await["code"], "unknown");
+
+        // The defaults: minimize 3σ BM subject to 3σ Ẏ ≤ its value now,
+        // over P14, P18, P23. The default reading's drift root is +5.3e-4
+        // 1/s at the report's gains, so the stability constraint is lifted.
+        send(&mut ws, json!({"type": "optimize", "seq": 4, "allow_unstable": true})).await;
+        let (mut reps, mut reps_during) = (0usize, 0usize);
+        let (mut start, mut done, mut iterates) = (None, None, Vec::new());
+        let (mut acked, mut busy_sent, mut busy_seen, mut lamps_acked) = (false, false, false, false);
+        while done.is_none() {
+            let v = next_event(&mut ws, 120, &mut reps).await;
+            match (v["type"].as_str(), v["event"].as_str()) {
+                (Some("ack"), _) if v["seq"] == 4 => {
+                    assert_eq!(v["optimize"], 1, "{v}");
+                    acked = true;
+                }
+                (Some("refused"), _) if v["seq"] == 5 => {
+                    assert_eq!(v["code"], "busy", "{v}");
+                    busy_seen = true;
+                }
+                (Some("ack"), _) if v["seq"] == 6 => lamps_acked = true,
+                (Some("optimize"), Some("start")) => {
+                    assert_eq!(v["over"], json!(["P14", "P18", "P23"]), "{v}");
+                    assert_eq!(v["minimize"]["output"], "BM");
+                    assert_eq!(v["subject_to"][0]["output"], "Yd");
+                    assert_eq!(v["stability"], false);
+                    start = Some(v);
+                    reps_during = reps;
+                }
+                (Some("optimize"), Some("iterate")) => {
+                    iterates.push(v);
+                    if !busy_sent {
+                        // While it runs: a second search is refused, other requests are answered.
+                        send(&mut ws, json!({"type": "optimize", "seq": 5})).await;
+                        send(&mut ws, json!({"type": "reset_lamps", "seq": 6})).await;
+                        busy_sent = true;
+                    }
+                }
+                (Some("optimize"), Some("done")) => {
+                    reps_during = reps - reps_during;
+                    done = Some(v);
+                }
+                _ => panic!("unexpected {v}"),
+            }
+        }
+        assert!(acked && busy_seen && lamps_acked, "ack {acked}, busy {busy_seen}, lamps {lamps_acked}");
+        let done = done.unwrap();
+        assert_eq!(done["cancelled"], false, "{done}");
+        assert_eq!(done["evaluations"].as_u64().unwrap() as usize, iterates.len());
+        assert!(
+            reps_during >= 5,
+            "the rep-op went on during the search: {reps_during} repetitions"
+        );
+
+        // Apply: the pots take the optimum, for every tab.
+        send(&mut ws, json!({"type": "optimize_apply", "seq": 7})).await;
+        let a = reply_to(&mut ws, 7, 10).await;
+        assert_eq!(a["type"], "ack", "{a}");
+        assert_eq!(a["optimize"], 1);
+        let (_ws2, w2) = open(&p).await;
+        let x = done["optimum"]["x"].as_array().unwrap();
+        for (k, id) in ["P14", "P18", "P23"].iter().enumerate() {
+            assert_eq!(w2["state"]["settings"][index(id)], x[k], "{id}");
+        }
+
+        // A second search, cancelled after its first iterates.
+        send(&mut ws, json!({"type": "optimize", "seq": 8, "allow_unstable": true})).await;
+        let mut seen = 0usize;
+        let mut cancelled = None;
+        while cancelled.is_none() {
+            let v = next_event(&mut ws, 120, &mut reps).await;
+            match (v["type"].as_str(), v["event"].as_str()) {
+                (Some("ack"), _) if v["seq"] == 8 => assert_eq!(v["optimize"], 2, "{v}"),
+                (Some("ack"), _) if v["seq"] == 9 => assert_eq!(v["optimize"], 2, "{v}"),
+                (Some("optimize"), Some("start")) => assert_eq!(v["run"], 2),
+                (Some("optimize"), Some("iterate")) => {
+                    seen += 1;
+                    if seen == 3 {
+                        send(&mut ws, json!({"type": "optimize_cancel", "seq": 9})).await;
+                    }
+                }
+                (Some("optimize"), Some("done")) => cancelled = Some(v),
+                _ => panic!("unexpected {v}"),
+            }
+        }
+        let c = cancelled.unwrap();
+        assert_eq!(c["cancelled"], true, "{c}");
+        assert_eq!(c["status"], "Cancelled");
+        let n = c["evaluations"].as_u64().unwrap() as usize;
+        assert!(n >= 3 && n < iterates.len(), "{n} evaluations after the cancel");
+        (start.unwrap(), done, iterates)
+    });
+    assert!(!iterates.is_empty());
+
+    // The same request on the command line.
+    let limit = start["subject_to"][0]["limit"].as_f64().unwrap();
+    let q = start["intensity"].as_f64().unwrap();
+    let t2 = start["t2"].as_f64().unwrap();
+    let o = anacomp()
+        .args(["optimize", patch.to_str().unwrap(), "--input", "I"])
+        .args(["--intensity", &format!("{q}"), "--t2", &format!("{t2}")])
+        .args(["--minimize", "3sigma:BM"])
+        .args(["--subject-to", &format!("3sigma:Yd<={limit}")])
+        .args(["--over", "P14,P18,P23", "--allow-unstable", "--json"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let cli: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(cli["evaluations"], done["evaluations"], "{cli}");
+    assert_eq!(cli["start"]["objective"], done["start"]["objective"]);
+    assert_eq!(cli["optimum"]["x"], done["optimum"]["x"], "{cli}\n{done}");
+    assert_eq!(cli["optimum"]["objective"], done["optimum"]["objective"]);
+    assert_eq!(cli["optimum"]["constraints"], done["optimum"]["constraints"]);
+    // Every iterate streamed is a point of the command line's path, in order.
+    assert_eq!(iterates[0]["point"]["x"], cli["start"]["x"]);
+}

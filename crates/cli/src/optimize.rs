@@ -1,7 +1,10 @@
 //! `anacomp optimize`: optimal gains. The statistics of `stats` (3σ, σ or
 //! the mean square of an output in white noise) minimized over pot settings
-//! or physical coefficients, subject to bounds on other outputs, by COBYLA
-//! (`anacomp-optimize`); `--grid N` checks the optimum against a dense grid.
+//! or physical coefficients, subject to bounds on other outputs, by COBYLA;
+//! `--grid N` checks the optimum against a dense grid. The study itself
+//! (set-up, evaluation, search) is `anacomp_optimize::study`, shared with
+//! the console; this file turns the flags into its request and renders the
+//! result.
 //!
 //! The flags are small languages of their own (`3sigma:BM`,
 //! `3sigma:Yd<=0.5`, `a0=0.2:1.2`): a mistake in one is reported with the
@@ -14,8 +17,9 @@ use anacomp_netlist::Netlist;
 use anacomp_optimize::spec::{
     col, err, parse_assignments, parse_constraint, parse_quantity, Quantity, SpecError,
 };
-use anacomp_optimize::{best_feasible, grid, minimize, Bound, Evaluation, Problem, Variable};
-use anacomp_stats::{output_stats, Estimator, OutputStats, StatsRequest};
+use anacomp_optimize::study::{Parameters, SetError, Study, StudyError, StudyRequest};
+use anacomp_optimize::{best_feasible, Bound, Evaluation, Variable};
+use anacomp_stats::Estimator;
 use clap::{Args, ValueEnum};
 use serde::Serialize;
 
@@ -114,6 +118,18 @@ struct GridReport {
     best: Option<Evaluation>,
     /// The optimum's objective minus the grid's best (≤ 0: the grid's best or better).
     optimum_minus_grid: Option<f64>,
+}
+
+/// The sheet's knobs on the loaded patch, as the study sets them.
+struct Knobbed<'a> {
+    knobs: &'a Knobs,
+    net: &'a Netlist,
+}
+
+impl Parameters for Knobbed<'_> {
+    fn netlist_at(&self, x: &[f64]) -> Result<Netlist, SetError> {
+        Ok(self.knobs.netlist_at(self.net, x)?)
+    }
 }
 
 fn spec(e: SpecError) -> anyhow::Error {
@@ -301,66 +317,30 @@ pub fn main(a: OptimizeArgs) -> anyhow::Result<ExitCode> {
         OptMethod::Adjoint => Estimator::Adjoint,
         OptMethod::StatisticalLinearization => Estimator::StatisticalLinearization,
     };
-    let mut outputs = vec![minimize_q.output.clone()];
-    for (q, _, _) in &constraints {
-        if !outputs.contains(&q.output) {
-            outputs.push(q.output.clone());
-        }
-    }
-    let req = StatsRequest {
+    let request = StudyRequest {
         input: a.input.clone(),
-        outputs: outputs.clone(),
-        t2: a.t2.unwrap_or_else(|| common::op_seconds(net)),
         intensity: a.intensity,
+        t2: a.t2.unwrap_or_else(|| common::op_seconds(net)),
         estimator: method,
-        runs: 0,
-        seed: 1,
         dt: a.dt,
-        linearize: false,
+        minimize: minimize_q.clone(),
+        subject_to: constraints.iter().map(|(q, b, _)| (q.clone(), *b)).collect(),
+        variables: variables.clone(),
+        max_evals: a.max_evals,
+        allow_unstable: a.allow_unstable,
     };
-    // The start's statistics, so that an unusable request fails here, with its reason.
-    output_stats(net, &req).map_err(|e| match e {
-        anacomp_stats::StatsError::Run(r) => anyhow::Error::from(r),
+    let params = Knobbed { knobs: &knobs, net };
+    let study = Study::new(net, &params, request).map_err(|e| match e {
+        StudyError::Start(anacomp_stats::StatsError::Run(r)) => anyhow::Error::from(r),
         other => bad(other.to_string()),
     })?;
-    // Stability as one more constraint: the slowest root's real part ≤ 0.
-    let time_invariant = anacomp_stats::LinearModel::tangent(net, &a.input, &outputs)
-        .map(|m| m.is_time_invariant())
-        .unwrap_or(false);
-    let stable = time_invariant && !a.allow_unstable;
-    let pick = |res: &[OutputStats], q: &Quantity| -> f64 {
-        let i = outputs
-            .iter()
-            .position(|o| o == &q.output)
-            .expect("requested");
-        q.stat
-            .of(res[i].mean_square, res[i].sigma, res[i].three_sigma)
-    };
-    let eval = |x: &[f64]| -> anyhow::Result<(f64, Vec<f64>)> {
-        let n: Netlist = knobs.netlist_at(net, x)?;
-        let res = output_stats(&n, &req)?;
-        let mut c: Vec<f64> = constraints.iter().map(|(q, _, _)| pick(&res, q)).collect();
-        if stable {
-            c.push(anacomp_stats::slowest_root(&n, &req.input, &outputs)? / n.run.time_scale);
-        }
-        Ok((pick(&res, &minimize_q), c))
-    };
-    let problem = Problem {
-        variables: variables.clone(),
-        constraints: constraints
-            .iter()
-            .map(|c| c.1)
-            .chain(stable.then_some(Bound::AtMost(0.0)))
-            .collect(),
-        max_evals: a.max_evals.max(2 * variables.len() + 2),
-        rho_begin: 0.1,
-        x_tol: 1e-5,
-    };
-    let outcome = minimize(&problem, eval).map_err(|e| bad(e.to_string()))?;
+    let req = study.stats_request();
+    let stable = study.stability_constrained();
+    let outcome = study.minimize().map_err(|e| bad(e.to_string()))?;
     let start = &outcome.path[0];
     let grid_report = match a.grid {
         Some(n) if n >= 2 => {
-            let g = grid(&problem, n, eval).map_err(|e| bad(e.to_string()))?;
+            let g = study.grid(n).map_err(|e| bad(e.to_string()))?;
             let best = best_feasible(&g).cloned();
             let diff = match (&outcome.best, &best) {
                 (Some(o), Some(b)) => Some(o.objective - b.objective),

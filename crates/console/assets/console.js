@@ -113,6 +113,7 @@
       case 'refused': onRefused(m); break;
       case 'rep': onRep(m); break;
       case 'stats': onStats(m); break;
+      case 'optimize': onOptimize(m); break;
       default: break;
     }
   }
@@ -135,6 +136,12 @@
       message(`Mode ${req.mode.toUpperCase()}.`);
     } else if (req.type === 'single_run') {
       message('Single run…');
+    } else if (req.type === 'optimize') {
+      message(`Optimisation ${m.optimize} started.`);
+    } else if (req.type === 'optimize_apply') {
+      message(`The optimum of optimisation ${m.optimize} is on the pots.`);
+    } else if (req.type === 'optimize_cancel') {
+      message(`Cancelling optimisation ${m.optimize}…`);
     }
   }
 
@@ -646,6 +653,106 @@
     g.fillText(`now: ${fmt(cur[0])}, ${fmt(cur[1])}`, Math.min(X(cur[0]) + 9, W - 150), Y(cur[1]) - 8);
   }
 
+  // ---------------------------------------------------------------- optimise
+
+  // The optimiser's path, as its iterates arrive: objective per evaluation
+  // (left) and each pot's setting per evaluation (right).
+  view.opt = { run: 0, start: null, points: [], done: null };
+
+  function onOptimize(m) {
+    const o = view.opt;
+    if (m.event === 'start') {
+      view.opt = { run: m.run, start: m, points: [], done: null };
+      $('btn-opt-cancel').disabled = false;
+      $('btn-optimise').disabled = true;
+      const st = $('opt-status');
+      st.dataset.run = String(m.run);
+      st.dataset.state = 'running';
+      const cons = m.subject_to.map((c) => `${c.label} ${c.op === '<=' ? '≤' : '≥'} ${fmt(c.limit)} ${c.units}`);
+      st.textContent = `Optimisation ${m.run}: minimize ${m.minimize.label} over ${m.over.join(', ')}` +
+        (cons.length ? ` subject to ${cons.join(', ')}` : '') + (m.stability ? ', every root in the left half-plane' : '') +
+        ` (${m.estimator}, t2 = ${m.t2} s) — running…`;
+    } else if (m.run !== o.run) {
+      return;
+    } else if (m.event === 'iterate') {
+      o.points.push(m.point);
+      const st = $('opt-status');
+      st.dataset.evaluations = String(o.points.length);
+      if (o.start) {
+        st.textContent = st.textContent.replace(/ — .*$/, '') +
+          ` — ${o.points.length} evaluations, best ${m.best == null ? '(none feasible yet)' : fmt(m.best) + ' ' + o.start.minimize.units}`;
+      }
+    } else if (m.event === 'done' || m.event === 'error') {
+      o.done = m;
+      $('btn-opt-cancel').disabled = true;
+      $('btn-optimise').disabled = false;
+      const st = $('opt-status');
+      st.dataset.state = m.event === 'error' ? 'error' : (m.cancelled ? 'cancelled' : 'done');
+      if (m.event === 'error') {
+        st.textContent = `Optimisation ${m.run} failed: ${m.message}`;
+      } else if (m.optimum) {
+        const at = m.over.map((p, i) => `${p} = ${m.optimum.x[i].toFixed(6)}`).join(', ');
+        const f0 = m.start ? m.start.objective : NaN;
+        st.textContent = `Optimisation ${m.run} ${m.cancelled ? 'cancelled' : 'done'} (${m.status}, ${m.evaluations} evaluations): ` +
+          `optimum ${o.start.minimize.label} = ${fmt(m.optimum.objective)} ${o.start.minimize.units} at ${at}` +
+          (Number.isFinite(f0) ? ` (${(100 * (f0 - m.optimum.objective) / f0).toFixed(2)} % below the start)` : '');
+        st.dataset.optimum = JSON.stringify(m.optimum.x);
+        $('btn-opt-apply').disabled = false;
+      } else {
+        st.textContent = `Optimisation ${m.run} ${m.cancelled ? 'cancelled' : 'done'}: no feasible point in ${m.evaluations} evaluations.`;
+      }
+    }
+    drawOptimise();
+  }
+
+  function drawOptimise() {
+    const cv = $('opt-path');
+    const g = cv.getContext('2d');
+    const W = cv.width, H = cv.height, half = Math.floor(W / 2);
+    const o = view.opt;
+    g.fillStyle = '#fbfaf5'; g.fillRect(0, 0, W, H);
+    if (!o.start) {
+      g.fillStyle = '#555'; g.textAlign = 'center'; g.font = '12px sans-serif';
+      g.fillText('Optimise runs anacomp optimize on the pots; its path is drawn here', W / 2, H / 2);
+      return;
+    }
+    const pts = o.points.filter((p) => Number.isFinite(p.objective));
+    const panel = (x0, w, series, yl, title, yr) => {
+      const box = { L: x0 + 70, T: 22, w: w - 84, h: H - 58 };
+      const n = Math.max(o.points.length - 1, 1);
+      const xr = [0, n];
+      const ys = series.flatMap((s) => s.pts.map((p) => p[1]));
+      yr = yr || (ys.length ? niceRange(Math.min(...ys), Math.max(...ys)) : [0, 1]);
+      g.save(); g.beginPath(); g.rect(x0, 0, w, H); g.clip(); g.translate(x0, 0);
+      axes(g, w, H, { ...box, L: 70 }, xr, yr, 'evaluation', yl);
+      g.fillStyle = '#333'; g.textAlign = 'left'; g.fillText(title, 70, 14);
+      const X = (v) => 70 + (box.w * (v - xr[0])) / (xr[1] - xr[0]);
+      const Y = (v) => box.T + box.h - (box.h * (v - yr[0])) / (yr[1] - yr[0]);
+      series.forEach((s, k) => {
+        g.strokeStyle = s.colour || COLOURS[k % COLOURS.length]; g.lineWidth = 1.5; g.beginPath();
+        s.pts.forEach((p, i) => { if (i === 0) g.moveTo(X(p[0]), Y(p[1])); else g.lineTo(X(p[0]), Y(p[1])); });
+        g.stroke();
+        for (const p of s.dots || []) {
+          g.fillStyle = p[2] ? '#1c4f9c' : '#fbfaf5'; g.strokeStyle = '#1c4f9c';
+          g.beginPath(); g.arc(X(p[0]), Y(p[1]), 2.5, 0, 2 * Math.PI); g.fill(); g.stroke();
+        }
+        if (s.label) { g.fillStyle = s.colour || COLOURS[k % COLOURS.length]; g.fillText(s.label, w - 150, 34 + 14 * k); }
+      });
+      g.restore();
+    };
+    const idx = (p) => o.points.indexOf(p);
+    let best = Infinity;
+    const bestLine = [];
+    o.points.forEach((p, i) => { if (p.feasible && p.objective < best) best = p.objective; if (Number.isFinite(best)) bestLine.push([i, best]); });
+    panel(0, half, [
+      { pts: [], dots: pts.map((p) => [idx(p), p.objective, p.feasible]) },
+      { pts: bestLine, colour: '#d9480f', label: 'best feasible' },
+    ], `${o.start.minimize.label} (${o.start.minimize.units})`, `${o.start.minimize.label} at each evaluation (filled: feasible)`);
+    panel(half, W - half, o.start.over.map((name, k) => ({
+      pts: o.points.map((p, i) => [i, p.x[k]]), label: name, colour: COLOURS[k % COLOURS.length],
+    })), 'setting', 'the pots along the path', [0, 1]);
+  }
+
   // ---------------------------------------------------------------- controls
 
   function wire() {
@@ -680,11 +787,24 @@
       }
       request({ type: 'save', name, description, into, confirm });
     };
+    $('btn-optimise').addEventListener('click', () => {
+      const msg = { type: 'optimize', allow_unstable: $('opt-unstable').checked };
+      const mz = $('opt-minimize').value.trim();
+      if (mz) msg.minimize = mz;
+      const sub = $('opt-subject').value.split(/[\s,]+/).filter(Boolean);
+      if (sub.length) msg.subject_to = sub;
+      const over = $('opt-over').value.split(/[\s,]+/).filter(Boolean);
+      if (over.length) msg.over = over;
+      request(msg);
+    });
+    $('btn-opt-cancel').addEventListener('click', () => request({ type: 'optimize_cancel' }));
+    $('btn-opt-apply').addEventListener('click', () => request({ type: 'optimize_apply' }));
     $('btn-save-new').addEventListener('click', () => save('new'));
     $('btn-save-original').addEventListener('click', () => save('original'));
   }
 
   wire();
   drawScope();
+  drawOptimise();
   connect();
 })();

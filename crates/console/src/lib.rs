@@ -10,6 +10,7 @@
 //! - [`machine`]: the one shared machine state every tab operates;
 //! - [`repop`]: the rep-op engine driver, on its own thread;
 //! - [`live`]: the statistics worker, on its own thread;
+//! - [`optimise`]: the "optimise" button's search (`anacomp-optimize`), on its own thread;
 //! - [`server`]: axum on tokio, the page and the WebSocket;
 //! - [`protocol`]: the versioned JSON messages;
 //! - [`save`] and [`variants`]: "Save settings" as a text edit of the patch.
@@ -17,6 +18,7 @@
 pub mod chart;
 pub mod live;
 pub mod machine;
+pub mod optimise;
 pub mod panel;
 pub mod protocol;
 pub mod repop;
@@ -142,6 +144,7 @@ pub fn run(opts: Options, out: &mut dyn Write) -> Result<(), ConsoleError> {
     for w in workers {
         let _ = w.join();
     }
+    console.join_optimiser();
     rt.shutdown_timeout(std::time::Duration::from_secs(2));
     let _ = writeln!(out, "anacomp console: stopped");
     let _ = out.flush();

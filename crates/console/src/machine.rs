@@ -52,6 +52,9 @@ pub struct Ack {
     /// What a save wrote.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub saved: Option<String>,
+    /// The optimisation a request started, cancelled or applied.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub optimize: Option<u64>,
 }
 
 /// The last full run, kept for the recorder's chart of it.
@@ -89,6 +92,8 @@ pub(crate) struct State {
     pub clients: usize,
     pub last_run: Option<Arc<LastRun>>,
     pub shutdown: bool,
+    /// The optimiser: the search in progress, the last optimum.
+    pub opt: crate::optimise::OptState,
 }
 
 impl State {
@@ -238,6 +243,7 @@ impl Console {
             clients: 0,
             last_run: None,
             shutdown: false,
+            opt: Default::default(),
             panel,
             net,
             variant: setup.variant,
@@ -279,7 +285,7 @@ impl Console {
         .to_string()
     }
 
-    fn broadcast(&self, v: serde_json::Value) {
+    pub(crate) fn broadcast(&self, v: serde_json::Value) {
         // No receiver (no tab open) is not an error.
         let _ = self.events.send(Arc::from(v.to_string()));
     }
@@ -316,6 +322,9 @@ impl Console {
     pub fn shutdown(&self) {
         let mut st = self.lock();
         st.shutdown = true;
+        if let Some(r) = &st.opt.running {
+            r.cancel.store(true, std::sync::atomic::Ordering::SeqCst);
+        }
         self.rep_cv.notify_all();
         self.stats_cv.notify_all();
     }
@@ -324,7 +333,7 @@ impl Console {
         self.lock().last_run.clone()
     }
 
-    fn settings_changed(&self, st: &mut State) {
+    pub(crate) fn settings_changed(&self, st: &mut State) {
         st.settings_version += 1;
         self.stats_changed(st);
         if st.mode == ModeSwitch::Ic {
@@ -344,12 +353,21 @@ impl Console {
             rep: st.next_rep,
             settings: st.settings_version,
             saved: None,
+            optimize: None,
+        }
+    }
+
+    fn optimise_ack(&self, run: u64) -> Ack {
+        Ack {
+            optimize: Some(run),
+            ..Self::ack(&self.lock())
         }
     }
 
     /// Carries out one request. `Save` and `Variant` read or write files:
-    /// the server calls those off its event loop.
-    pub fn handle(&self, msg: ClientMsg) -> Result<Ack, Refused> {
+    /// the server calls those off its event loop. `Optimize` starts the
+    /// optimiser's thread and returns.
+    pub fn handle(self: &Arc<Self>, msg: ClientMsg) -> Result<Ack, Refused> {
         match msg {
             ClientMsg::Hello { .. } => {
                 Err(Refused::new(Refusal::Protocol, "hello is sent once, first"))
@@ -478,6 +496,29 @@ impl Console {
                 self.stats_changed(&mut st);
                 self.state_event(&st);
                 Ok(Self::ack(&st))
+            }
+            ClientMsg::Optimize {
+                minimize,
+                subject_to,
+                over,
+                allow_unstable,
+                ..
+            } => {
+                let run = self.start_optimise(crate::optimise::Ask {
+                    minimize,
+                    subject_to,
+                    over,
+                    allow_unstable,
+                })?;
+                Ok(self.optimise_ack(run))
+            }
+            ClientMsg::OptimizeCancel { .. } => {
+                let run = self.cancel_optimise()?;
+                Ok(self.optimise_ack(run))
+            }
+            ClientMsg::OptimizeApply { .. } => {
+                let run = self.apply_optimum()?;
+                Ok(self.optimise_ack(run))
             }
             ClientMsg::Variant { name, .. } => self.switch_variant(name),
             ClientMsg::Save {

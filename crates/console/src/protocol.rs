@@ -124,6 +124,28 @@ pub enum ClientMsg {
         #[serde(default)]
         name: Option<String>,
     },
+    /// Optimise pots in the background: minimize a quantity (`3sigma:BM`)
+    /// subject to constraints (`3sigma:Yd<=0.04`), as `anacomp optimize`
+    /// does; every field is optional (docs/console.md gives the defaults).
+    Optimize {
+        seq: u64,
+        #[serde(default)]
+        minimize: Option<String>,
+        #[serde(default)]
+        subject_to: Option<Vec<String>>,
+        #[serde(default)]
+        over: Option<Vec<String>>,
+        #[serde(default)]
+        allow_unstable: bool,
+    },
+    /// Stop the running optimisation after the evaluation in hand.
+    OptimizeCancel {
+        seq: u64,
+    },
+    /// Set the pots to the last optimum found.
+    OptimizeApply {
+        seq: u64,
+    },
     /// Save the current pots as variant `name`.
     Save {
         seq: u64,
@@ -148,6 +170,9 @@ impl ClientMsg {
             | ClientMsg::Xy { seq, .. }
             | ClientMsg::Stats { seq, .. }
             | ClientMsg::Variant { seq, .. }
+            | ClientMsg::Optimize { seq, .. }
+            | ClientMsg::OptimizeCancel { seq }
+            | ClientMsg::OptimizeApply { seq }
             | ClientMsg::Save { seq, .. } => Some(*seq),
         }
     }
@@ -183,6 +208,8 @@ pub enum Refusal {
     Variant,
     /// Reading or writing a file failed.
     Io,
+    /// An optimisation is running already.
+    Busy,
 }
 
 /// Rounds to four significant digits: traces travel as short numbers (the

@@ -500,6 +500,9 @@ async fn client(socket: WebSocket, app: App) {
                 if let Some(p) = ack.saved {
                     v["saved"] = json!(p);
                 }
+                if let Some(r) = ack.optimize {
+                    v["optimize"] = json!(r);
+                }
                 v.to_string()
             }
             Err(r) => refused(seq, &r),

@@ -8,9 +8,12 @@
 //! linear approximation, the `cobyla` crate): derivative-free, which suits
 //! objectives that are themselves numerical integrations. [`grid`] evaluates
 //! a dense grid of the same box, the independent check of an optimum to the
-//! grid's resolution. The crate knows nothing of patches.
+//! grid's resolution. This module knows nothing of patches; [`study`] is
+//! the optimization of a patch's statistics built on it, which the command
+//! line (`anacomp optimize`) and the console's "optimise" button share.
 
 pub mod spec;
+pub mod study;
 
 /// One constraint as COBYLA calls it: positive inside.
 type ConstraintFn<'a> = dyn Fn(&[f64], &mut ()) -> f64 + 'a;
@@ -87,6 +90,16 @@ pub struct Outcome {
     pub path: Vec<Evaluation>,
     /// COBYLA's stop reason.
     pub status: String,
+    /// The observer stopped the search (the path holds what was done).
+    pub cancelled: bool,
+}
+
+/// What an observer of the search says after each new evaluation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Flow {
+    Continue,
+    /// Stop: no more evaluations are made; the best of the path so far is the outcome.
+    Stop,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -171,7 +184,22 @@ pub fn minimize<E: std::fmt::Display>(
     problem: &Problem,
     eval: impl Fn(&[f64]) -> Result<(f64, Vec<f64>), E>,
 ) -> Result<Outcome, OptimizeError> {
+    minimize_observed(problem, eval, |_| Flow::Continue)
+}
+
+/// [`minimize`], calling `observe` with each new evaluation as it is made
+/// (the path as it grows). When `observe` says [`Flow::Stop`], no further
+/// evaluation is made: COBYLA's remaining calls are answered at once as
+/// infeasible and left out of the path, and the outcome is the best of the
+/// path so far, marked `cancelled`.
+pub fn minimize_observed<E: std::fmt::Display>(
+    problem: &Problem,
+    eval: impl Fn(&[f64]) -> Result<(f64, Vec<f64>), E>,
+    observe: impl FnMut(&Evaluation) -> Flow,
+) -> Result<Outcome, OptimizeError> {
     check(problem)?;
+    let observe = RefCell::new(observe);
+    let stopped = std::cell::Cell::new(false);
     let vars = &problem.variables;
     let to_x = |u: &[f64]| -> Vec<f64> {
         u.iter()
@@ -191,8 +219,20 @@ pub fn minimize<E: std::fmt::Display>(
         if let Some(e) = path.borrow().iter().rev().find(|e| e.x == x) {
             return e.clone();
         }
+        if stopped.get() {
+            return Evaluation {
+                x,
+                objective: f64::NAN,
+                constraints: vec![f64::NAN; problem.constraints.len()],
+                feasible: false,
+                error: Some("cancelled".into()),
+            };
+        }
         let e = evaluation(problem, x.clone(), eval(&x));
         path.borrow_mut().push(e.clone());
+        if (observe.borrow_mut())(&e) == Flow::Stop {
+            stopped.set(true);
+        }
         e
     };
     let start = at(&u0);
@@ -251,6 +291,8 @@ pub fn minimize<E: std::fmt::Display>(
             match status {
                 // Rounding at the end of a converged search is not a failure.
                 cobyla::FailStatus::RoundoffLimited => format!("{status:?}"),
+                // Whatever COBYLA made of the answers after a stop.
+                _ if stopped.get() => format!("{status:?}"),
                 other => return Err(OptimizeError::Solver(format!("{other:?}"))),
             }
         }
@@ -259,7 +301,11 @@ pub fn minimize<E: std::fmt::Display>(
     drop(cons);
     // A search that ends against a bound stops a step tolerance short of it:
     // try the point with those variables on their bounds, kept if no worse.
-    let ended = path.borrow().last().map(|e| e.x.clone());
+    let ended = if stopped.get() {
+        None
+    } else {
+        path.borrow().last().map(|e| e.x.clone())
+    };
     if let Some(x) = ended {
         let snapped: Vec<f64> = x
             .iter()
@@ -290,7 +336,18 @@ pub fn minimize<E: std::fmt::Display>(
         .filter(|e| e.feasible)
         .min_by(|a, b| a.objective.total_cmp(&b.objective))
         .cloned();
-    Ok(Outcome { best, path, status })
+    let cancelled = stopped.get();
+    let status = if cancelled {
+        "Cancelled".to_string()
+    } else {
+        status
+    };
+    Ok(Outcome {
+        best,
+        path,
+        status,
+        cancelled,
+    })
 }
 
 /// Every point of a grid of `points` values per variable over the bounds
@@ -400,6 +457,42 @@ mod tests {
             ob.objective,
             gb.objective
         );
+    }
+
+    /// The observer sees every evaluation of the path, in order, and a stop
+    /// ends the search there: no evaluation after it.
+    #[test]
+    fn an_observer_sees_the_path_and_can_stop_it() {
+        let calls = std::cell::Cell::new(0usize);
+        let f = |x: &[f64]| -> Result<(f64, Vec<f64>), String> {
+            calls.set(calls.get() + 1);
+            Ok(((x[0] - 0.5).powi(2) + (x[1] + 0.3).powi(2), vec![]))
+        };
+        let mut seen = Vec::new();
+        let full = minimize_observed(&problem(vec![]), f, |e| {
+            seen.push(e.x.clone());
+            Flow::Continue
+        })
+        .unwrap();
+        assert!(!full.cancelled);
+        assert_eq!(seen, full.path.iter().map(|e| e.x.clone()).collect::<Vec<_>>());
+        calls.set(0);
+        let mut n = 0;
+        let cut = minimize_observed(&problem(vec![]), f, |_| {
+            n += 1;
+            if n == 5 {
+                Flow::Stop
+            } else {
+                Flow::Continue
+            }
+        })
+        .unwrap();
+        assert!(cut.cancelled);
+        assert_eq!(cut.status, "Cancelled");
+        assert_eq!(cut.path.len(), 5);
+        assert_eq!(calls.get(), 5, "an evaluation after the stop");
+        let best = cut.best.unwrap();
+        assert!(cut.path.iter().all(|e| e.objective >= best.objective));
     }
 
     #[test]
