@@ -24,9 +24,10 @@ fn optimize_on_figure_16_finds_the_grids_best_point_and_keeps_its_constraint() {
     let o = anacomp(&[
         "optimize",
         "patchboards/er1193-fig16.yaml",
-        // The reading the study of docs/results.md was made on: the default
-        // reading's slowest root is +5.3e-4 1/s at the nominal pots, so no
-        // point near them is feasible for the stability constraint.
+        // The earlier reading: the default reading's slowest root is
+        // +5.3e-4 1/s at the nominal pots, so the start is infeasible for
+        // the stability constraint, and this test is about the search and
+        // the grid (docs/results.md solves the default with --allow-unstable).
         "--variant",
         "appendix-signs",
         "--input",
