@@ -688,16 +688,25 @@ fn the_optimise_button_streams_its_path_and_gives_what_anacomp_optimize_gives() 
         assert_eq!(reply_to(&mut ws, 1, 10).await["code"], "bad-value");
         send(&mut ws, json!({"type": "optimize_apply", "seq": 2})).await;
         assert_eq!(reply_to(&mut ws, 2, 10).await["code"], "bad-value");
-        send(&mut ws, json!({"type": "optimize", "seq": 3, "over": ["P99"]})).await;
+        send(
+            &mut ws,
+            json!({"type": "optimize", "seq": 3, "over": ["P99"]}),
+        )
+        .await;
         assert_eq!(reply_to(&mut ws, 3, 10).await["code"], "unknown");
 
         // The defaults: minimize 3σ BM subject to 3σ Ẏ ≤ its value now,
         // over P14, P18, P23. The default reading's drift root is +5.3e-4
         // 1/s at the report's gains, so the stability constraint is lifted.
-        send(&mut ws, json!({"type": "optimize", "seq": 4, "allow_unstable": true})).await;
+        send(
+            &mut ws,
+            json!({"type": "optimize", "seq": 4, "allow_unstable": true}),
+        )
+        .await;
         let (mut reps, mut reps_during) = (0usize, 0usize);
         let (mut start, mut done, mut iterates) = (None, None, Vec::new());
-        let (mut acked, mut busy_sent, mut busy_seen, mut lamps_acked) = (false, false, false, false);
+        let (mut acked, mut busy_sent, mut busy_seen, mut lamps_acked) =
+            (false, false, false, false);
         while done.is_none() {
             let v = next_event(&mut ws, 120, &mut reps).await;
             match (v["type"].as_str(), v["event"].as_str()) {
@@ -734,10 +743,16 @@ fn the_optimise_button_streams_its_path_and_gives_what_anacomp_optimize_gives() 
                 _ => panic!("unexpected {v}"),
             }
         }
-        assert!(acked && busy_seen && lamps_acked, "ack {acked}, busy {busy_seen}, lamps {lamps_acked}");
+        assert!(
+            acked && busy_seen && lamps_acked,
+            "ack {acked}, busy {busy_seen}, lamps {lamps_acked}"
+        );
         let done = done.unwrap();
         assert_eq!(done["cancelled"], false, "{done}");
-        assert_eq!(done["evaluations"].as_u64().unwrap() as usize, iterates.len());
+        assert_eq!(
+            done["evaluations"].as_u64().unwrap() as usize,
+            iterates.len()
+        );
         assert!(
             reps_during >= 5,
             "the rep-op went on during the search: {reps_during} repetitions"
@@ -755,7 +770,11 @@ fn the_optimise_button_streams_its_path_and_gives_what_anacomp_optimize_gives() 
         }
 
         // A second search, cancelled after its first iterates.
-        send(&mut ws, json!({"type": "optimize", "seq": 8, "allow_unstable": true})).await;
+        send(
+            &mut ws,
+            json!({"type": "optimize", "seq": 8, "allow_unstable": true}),
+        )
+        .await;
         let mut seen = 0usize;
         let mut cancelled = None;
         while cancelled.is_none() {
@@ -778,7 +797,10 @@ fn the_optimise_button_streams_its_path_and_gives_what_anacomp_optimize_gives() 
         assert_eq!(c["cancelled"], true, "{c}");
         assert_eq!(c["status"], "Cancelled");
         let n = c["evaluations"].as_u64().unwrap() as usize;
-        assert!(n >= 3 && n < iterates.len(), "{n} evaluations after the cancel");
+        assert!(
+            n >= 3 && n < iterates.len(),
+            "{n} evaluations after the cancel"
+        );
         (start.unwrap(), done, iterates)
     });
     assert!(!iterates.is_empty());
@@ -801,7 +823,10 @@ fn the_optimise_button_streams_its_path_and_gives_what_anacomp_optimize_gives() 
     assert_eq!(cli["start"]["objective"], done["start"]["objective"]);
     assert_eq!(cli["optimum"]["x"], done["optimum"]["x"], "{cli}\n{done}");
     assert_eq!(cli["optimum"]["objective"], done["optimum"]["objective"]);
-    assert_eq!(cli["optimum"]["constraints"], done["optimum"]["constraints"]);
+    assert_eq!(
+        cli["optimum"]["constraints"],
+        done["optimum"]["constraints"]
+    );
     // Every iterate streamed is a point of the command line's path, in order.
     assert_eq!(iterates[0]["point"]["x"], cli["start"]["x"]);
 }

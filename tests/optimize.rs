@@ -292,7 +292,10 @@ fn slowest_root_at(variant: Option<&str>, x: &[f64], dir: &Path) -> f64 {
     let o = anacomp(&args);
     let path = std::fs::read_to_string(&csv).unwrap_or_else(|_| panic!("{}", text(&o)));
     let head: Vec<&str> = path.lines().next().unwrap().split(',').collect();
-    let k = head.iter().position(|h| *h == "max Re λ").expect("the root column");
+    let k = head
+        .iter()
+        .position(|h| *h == "max Re λ")
+        .expect("the root column");
     let row: Vec<&str> = path.lines().nth(1).unwrap().split(',').collect();
     std::fs::remove_file(&csv).ok();
     row[k].parse().unwrap()
@@ -410,7 +413,9 @@ fn make_optimum_figures() {
         assert!(c[0] <= limit, "{name}: infeasible optimum {v}");
         let root = slowest_root_at(variant, &x, &dir);
         let root0 = slowest_root_at(variant, &NOMINAL, &dir);
-        println!("{name}: slowest root {root:.4e} 1/s at the optimum, {root0:.4e} at the report's gains");
+        println!(
+            "{name}: slowest root {root:.4e} 1/s at the optimum, {root0:.4e} at the report's gains"
+        );
         assert!(f <= gb["objective"].as_f64().unwrap() * (1.0 + 1e-9));
         println!(
             "{name}: optimum a0 {:.4} a1 {:.4} g2 {:.5}: 3σ BM {f:.5e}, 3σ Yd {:.4}, max Re λ {:.4e}; grid best {:.5e} at {gx:?}; nominal {f0:.5e} ({:+.2} % above the optimum), Yd {y0:.4}",

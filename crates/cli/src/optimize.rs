@@ -324,7 +324,10 @@ pub fn main(a: OptimizeArgs) -> anyhow::Result<ExitCode> {
         estimator: method,
         dt: a.dt,
         minimize: minimize_q.clone(),
-        subject_to: constraints.iter().map(|(q, b, _)| (q.clone(), *b)).collect(),
+        subject_to: constraints
+            .iter()
+            .map(|(q, b, _)| (q.clone(), *b))
+            .collect(),
         variables: variables.clone(),
         max_evals: a.max_evals,
         allow_unstable: a.allow_unstable,

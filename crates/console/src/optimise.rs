@@ -188,7 +188,11 @@ fn point(e: &Evaluation) -> Value {
 }
 
 impl Plan {
-    fn request(&self, subject_to: Vec<(Quantity, Bound)>, variables: Vec<Variable>) -> StudyRequest {
+    fn request(
+        &self,
+        subject_to: Vec<(Quantity, Bound)>,
+        variables: Vec<Variable>,
+    ) -> StudyRequest {
         StudyRequest {
             input: self.cfg.input.clone(),
             intensity: Some(self.cfg.intensity),
@@ -231,8 +235,12 @@ impl Plan {
             })
             .collect();
         let subject_to = if self.subject_to.iter().any(|c| matches!(c.1, Limit::Now)) {
-            let probe = Study::new(&self.net, &pots, self.request(open.clone(), variables.clone()))
-                .map_err(|e| e.to_string())?;
+            let probe = Study::new(
+                &self.net,
+                &pots,
+                self.request(open.clone(), variables.clone()),
+            )
+            .map_err(|e| e.to_string())?;
             let start: Vec<f64> = variables.iter().map(|v| v.start).collect();
             let (_, now) = probe.evaluate(&start).map_err(|e| e.to_string())?;
             open.into_iter()
@@ -330,7 +338,9 @@ impl Console {
                             "optimum": o.best.as_ref().map(point),
                         })
                     }
-                    Err(m) => json!({"type": "optimize", "event": "error", "run": run, "message": m}),
+                    Err(m) => {
+                        json!({"type": "optimize", "event": "error", "run": run, "message": m})
+                    }
                 };
                 drop(st);
                 c.broadcast(msg);
@@ -377,7 +387,9 @@ impl Console {
                     .ok_or_else(|| {
                         Refused::new(
                             Refusal::Unknown,
-                            format!("no pot `{p}` in this variant: the optimum was found on another"),
+                            format!(
+                                "no pot `{p}` in this variant: the optimum was found on another"
+                            ),
                         )
                     })
             })

@@ -475,7 +475,10 @@ mod tests {
         })
         .unwrap();
         assert!(!full.cancelled);
-        assert_eq!(seen, full.path.iter().map(|e| e.x.clone()).collect::<Vec<_>>());
+        assert_eq!(
+            seen,
+            full.path.iter().map(|e| e.x.clone()).collect::<Vec<_>>()
+        );
         calls.set(0);
         let mut n = 0;
         let cut = minimize_observed(&problem(vec![]), f, |_| {
