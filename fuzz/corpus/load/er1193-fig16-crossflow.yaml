@@ -9,7 +9,7 @@ source: >-
 notes: |
   Derived by patchboards/tools/derive-crossflow.py from er1193-fig16.yaml (rerun it when that
   patch changes). Added: absA (|a|), Mcf (a|a|), Pcf (k a_m, k = 4.5 per rad), alphaN_n and alphaN
-  (-a_N, +a_N, a_N = a + k a|a|). Rewired to a_N: pots 5, 43 (from +a) and 10, 31 (from -a).
+  (-a_N, +a_N, a_N = a + k a|a|). Rewired to a_N: pots 5, 10, 31, 43, each to the sign of a it read.
   Everything else is Figure 16's, the 10 x impulse included, except that the impulse run's
   overloads (A1dd: the cross-flow term adds to the 10 x impulse's first instant) are rescaled
   by anacomp scale suggest --apply --only-overloads (amplitude scaling: the model is unchanged).
@@ -255,10 +255,11 @@ elements:
   - from: P5
     gain: 10.0
   variable: Ydd
-  max: 0.2
+  max: 0.3
   units: m/s^2
   definition: −Ÿ/Ÿ_m
   equation: Appendix A (1)
+  note: "max rescaled from the printed 0.2 m/s²: in this reading Ÿ peaks at 0.22 m/s² (1.10 MU) 0.15 s into the run, and at 0.26 m/s² with the L = 1000 filter; pots 1, 2, 4, 5 are the printed settings × 2/3, pots 6 and 24 × 3/2 (readings §10)"
 - id: Yd
   kind: integrator
   inputs:
@@ -283,39 +284,44 @@ elements:
   kind: pot
   number: 1
   input: phi
-  setting: 0.264
+  setting: 0.176
   definition: g(φ_m/Ÿ_m)
   equation: Appendix A (1)
+  note: printed 0.264 at Ÿ_m = 0.2; × 2/3 for Ÿ_m = 0.3
 - id: P2
   kind: pot
   number: 2
   input: eta_n
-  setting: 0.532
+  setting: 0.3546666666666667
   definition: gY'_1E(η_1m/Ÿ_m)
   equation: Appendix A (1)
-  note: enters −gY'_1E η_1 (printed sign)
+  note: >-
+    printed 0.532 at Ÿ_m = 0.2; × 2/3 for Ÿ_m = 0.3; enters −gY'_1E η_1 (printed
+    sign)
 - id: P4
   kind: pot
   number: 4
   input: beta
-  setting: 0.443
+  setting: 0.29533333333333334
   definition: F_s/m (β_m/Ÿ_m)
   equation: Appendix A (1)
+  note: printed 0.443 at Ÿ_m = 0.2; × 2/3 for Ÿ_m = 0.3
 - id: P5
   kind: pot
   number: 5
   input: alphaN
-  setting: 0.37
+  setting: 0.24666666666666667
   definition: QF_o/m (α_m/Ÿ_m)
   equation: Appendix A (1)
-  note: "cross-flow: reads alphaN (Figure 16: alpha)"
+  note: "printed 0.370 at Ÿ_m = 0.2; × 2/3 for Ÿ_m = 0.3; cross-flow: reads alphaN (Figure 16: alpha)"
 - id: P6
   kind: pot
   number: 6
   input: Ydd_n
-  setting: 0.04
+  setting: 0.06
   definition: Ÿ_m/Ẏ_m
   equation: Appendix A (1)
+  note: printed 0.040 at Ÿ_m = 0.2; × 3/2 for Ÿ_m = 0.3
 - id: phidd
   kind: summer
   inputs:
@@ -510,11 +516,11 @@ elements:
 - id: P23
   kind: pot
   number: 23
-  input: A1
+  input: A1_n
   setting: 0.514
   definition: g_21/m_2 (A_1m/β̇_m)
   equation: Appendix A (3)
-  note: "ratio read A_1m/β̈_m; enters −g2/m2 A1 (readings §5: the sign that gives near-critical damping)"
+  note: "ratio read A_1m/β̈_m; enters +g2/m2 A1, the sign of the main text's eq (1) row 4, its eq 3 and its a_ij (readings §5, §10); fed from −A_1. Appendix A eq (3) prints −g_21: variant appendix-signs"
 - id: P58
   kind: pot
   number: 58
@@ -535,7 +541,7 @@ elements:
   kind: summer
   inputs:
   - from: P24
-    gain: 1.0
+    gain: 4.0
   - from: P25
     gain: 1.0
   - from: P26
@@ -603,22 +609,32 @@ elements:
   definition: +A_1/A_1m
   equation: Appendix A (4)
   note: Ȧ_1m/A_1m = 10 on one ×10 input
+- id: A1_n
+  kind: inverter
+  inputs:
+  - from: A1
+  variable: A1
+  max: 1.0
+  units: m/s^2
+  definition: −A_1/A_1m
+  equation: Appendix A (3), (4)
+  note: "not in the report's diagram: a spare inverter, so pot 23 feeds +g2 A_1 into the inverting β̈ summer (readings §10)"
 - id: P24
   kind: pot
   number: 24
   input: Ydd_n
-  setting: 0.6759999999999999
+  setting: 0.2535
   definition: ω_A1² Ÿ_m/Ä_1m
   equation: Appendix A (4)
-  note: "printed .338 at Ä_1m = 400; × 0.8 for Ä_1m = 500; amplitude rescaling: setting 0.2704 → 0.6759999999999999"
+  note: "printed .338 at Ä_1m = 400 and Ÿ_m = 0.2; × 0.8 for Ä_1m = 500 and × 3/2 for Ÿ_m = 0.3; amplitude rescaling: setting 0.4056 → 0.2535"
 - id: P25
   kind: pot
   number: 25
-  input: eta_n
+  input: eta
   setting: 0.366
   definition: ω_A1² g Y'_1A1 (η̈_1m/Ä_1m)
   equation: Appendix A (4)
-  note: "printed .183 at Ä_1m = 400; × 0.8 for Ä_1m = 500. Ratio read η_1m/Ä_1m; amplitude rescaling: setting 0.1464 → 0.366"
+  note: "printed .183 at Ä_1m = 400; × 0.8 for Ä_1m = 500. Ratio read η_1m/Ä_1m. Enters −ω_A² g |Y'_1A| η_1: the accelerometer's mode slope Y'_1A is negative in this reading (readings §10); fed from +η_1; amplitude rescaling: setting 0.1464 → 0.366"
 - id: P26
   kind: pot
   number: 26
@@ -630,11 +646,11 @@ elements:
 - id: P27
   kind: pot
   number: 27
-  input: etadd_n
+  input: etadd
   setting: 0.3675
   definition: ω_A1² Y_1A1 (η̈_1m/Ä_1m)
   equation: Appendix A (4)
-  note: "printed .735 at Ä_1m = 400; × 0.8 for Ä_1m = 500; amplitude rescaling: setting 0.588 → 0.3675"
+  note: "printed .735 at Ä_1m = 400; × 0.8 for Ä_1m = 500. Enters −ω_A² |Y_1A| η̈_1: the mode displacement at the accelerometer Y_1A is negative in this reading (readings §10); fed from +η̈_1; amplitude rescaling: setting 0.588 → 0.3675"
 - id: P28
   kind: pot
   number: 28
@@ -713,6 +729,16 @@ elements:
   units: m/s^2
   definition: −η̈_1/η̈_1m
   equation: Appendix A (7)
+- id: etadd
+  kind: inverter
+  inputs:
+  - from: etadd_n
+  variable: eta1dd
+  max: 1.6
+  units: m/s^2
+  definition: +η̈_1/η̈_1m
+  equation: Appendix A (4), (7)
+  note: "not in the report's diagram: a spare inverter, so pot 27 can feed −ω_A² |Y_1A| η̈_1 (readings §10)"
 - id: etad
   kind: integrator
   inputs:
@@ -785,11 +811,11 @@ elements:
 - id: P43
   kind: pot
   number: 43
-  input: alphaN
+  input: alphaN_n
   setting: 0.545
   definition: (QD_1/M_B1)(α_m/η̈_1m)
   equation: Appendix A (7)
-  note: "cross-flow: reads alphaN (Figure 16: alpha)"
+  note: "enters −|QD_1/M_B1| α: the generalized aerodynamic force D_1 of mode 1 is negative in this reading (readings §10); fed from −α; cross-flow: reads alphaN_n (Figure 16: alpha_n)"
 - id: P44
   kind: pot
   number: 44
@@ -899,10 +925,10 @@ recorder:
     per_division: 0.01
   - signal: Yd
     label: Yd
-    per_division: 0.1
+    per_division: 0.02
   - signal: beta
     label: beta
-    per_division: 0.001
+    per_division: 0.002
   - signal: phi
     label: phi
     per_division: 0.0005
@@ -911,10 +937,10 @@ recorder:
     per_division: 4.0
   - signal: msYd
     label: sigma^2 Yd (x10)
-    per_division: 0.05
+    per_division: 0.0005
   - signal: msBM
     label: sigma^2 BM (x10)
-    per_division: 400000000000.0
+    per_division: 200000000000.0
 run:
   method: dopri5
   rtol: 1.0e-9

@@ -272,10 +272,12 @@ elements:
   - {from: P4, gain: 4}
   - {from: M5, gain: 10}
   variable: Ydd
-  max: 0.2
+  max: 0.3
   units: m/s^2
   definition: −Ÿ/Ÿ_m
   equation: Appendix A (1)
+  note: 'max rescaled from the printed 0.2 m/s²: in this reading Ÿ peaks at 0.22 m/s² (1.10 MU) 0.15 s into the run, and at 0.26 m/s² with the L = 1000
+    filter; pots 1, 2, 4, 5 are the printed settings × 2/3, pots 6 and 24 × 3/2 (readings §10)'
 - id: Yd
   kind: integrator
   inputs:
@@ -295,13 +297,16 @@ elements:
   definition: −Ẏ/Ẏ_m
   equation: Appendix A (8)
   note: the squarer's second input
-- {id: P1, kind: pot, number: 1, input: phi, setting: 0.264, definition: g(φ_m/Ÿ_m), equation: Appendix A (1)}
-- {id: P2, kind: pot, number: 2, input: eta_n, setting: 0.532, definition: gY'_1E(η_1m/Ÿ_m), equation: Appendix A (1), note: enters −gY'_1E η_1 (printed
-    sign)}
-- {id: P4, kind: pot, number: 4, input: beta, setting: 0.443, definition: F_s/m (β_m/Ÿ_m), equation: Appendix A (1)}
-- {id: P5, kind: pot, number: 5, input: alpha, setting: 0.37, definition: QF_o/m (α_m/Ÿ_m), equation: Appendix A (1), note: 'scheduled: 0.37 × 1 (the divisor
-    of FQ) × gain 10/10, through M5'}
-- {id: P6, kind: pot, number: 6, input: Ydd_n, setting: 0.04, definition: Ÿ_m/Ẏ_m, equation: Appendix A (1)}
+- {id: P1, kind: pot, number: 1, input: phi, setting: 0.176, definition: g(φ_m/Ÿ_m), equation: Appendix A (1), note: printed 0.264 at Ÿ_m = 0.2; × 2/3 for
+    Ÿ_m = 0.3}
+- {id: P2, kind: pot, number: 2, input: eta_n, setting: 0.3546666666666667, definition: gY'_1E(η_1m/Ÿ_m), equation: Appendix A (1), note: printed 0.532
+    at Ÿ_m = 0.2; × 2/3 for Ÿ_m = 0.3; enters −gY'_1E η_1 (printed sign)}
+- {id: P4, kind: pot, number: 4, input: beta, setting: 0.29533333333333334, definition: F_s/m (β_m/Ÿ_m), equation: Appendix A (1), note: printed 0.443 at
+    Ÿ_m = 0.2; × 2/3 for Ÿ_m = 0.3}
+- {id: P5, kind: pot, number: 5, input: alpha, setting: 0.246666666666667, definition: QF_o/m (α_m/Ÿ_m), equation: Appendix A (1), note: 'printed 0.370
+    at Ÿ_m = 0.2; × 2/3 for Ÿ_m = 0.3; scheduled: 0.246667 × 1 (the divisor of FQ) × gain 10/10, through M5'}
+- {id: P6, kind: pot, number: 6, input: Ydd_n, setting: 0.06, definition: Ÿ_m/Ẏ_m, equation: Appendix A (1), note: printed 0.040 at Ÿ_m = 0.2; × 3/2 for
+    Ÿ_m = 0.3}
 - id: phidd
   kind: summer
   inputs:
@@ -406,8 +411,9 @@ elements:
 - {id: P18, kind: pot, number: 18, input: phid_n, setting: 0.358, definition: a_1/m_2 (φ̇_m/β̇_m), equation: Appendix A (3), note: ratio read φ̇_m/β̈_m}
 - {id: P19, kind: pot, number: 19, input: etad, setting: 0.222, definition: −a_1/m_2 (Y'_1g)(η̈_1m/β̇_m), equation: Appendix A (3), note: 'ratio read η̇_1m/β̈_m;
     enters − (printed, and needed for a stable bending mode with pot 44)'}
-- {id: P23, kind: pot, number: 23, input: A1, setting: 0.514, definition: g_21/m_2 (A_1m/β̇_m), equation: Appendix A (3), note: 'ratio read A_1m/β̈_m; enters
-    −g2/m2 A1 (readings §5: the sign that gives near-critical damping)'}
+- {id: P23, kind: pot, number: 23, input: A1_n, setting: 0.514, definition: g_21/m_2 (A_1m/β̇_m), equation: Appendix A (3), note: 'ratio read A_1m/β̈_m;
+    enters +g2/m2 A1, the sign of the main text''s eq (1) row 4, its eq 3 and its a_ij (readings §5, §10); fed from −A_1. Appendix A eq (3) prints −g_21:
+    variant appendix-signs'}
 - {id: P58, kind: pot, number: 58, input: alpha_n, setting: 0, definition: g_41/m_2 (α_m/β̈_m), equation: Appendix A (3), note: 'not in the report''s table:
     the α feedback g4 of eq (3) (Figure 13), 0 at the nominal gains. Coefficient g4 × 1056 × 0.2/8 = 26.4 g4 on ×10: g4 = 0.379 × setting. Enters +g4/m2
     α, the sign eq (3) prints (fed from −α; the other sign is in docs/results.md)'}
@@ -463,14 +469,26 @@ elements:
   definition: +A_1/A_1m
   equation: Appendix A (4)
   note: Ȧ_1m/A_1m = 10 on one ×10 input
-- {id: P24, kind: pot, number: 24, input: Ydd_n, setting: 0.2704, definition: ω_A1² Ÿ_m/Ä_1m, equation: Appendix A (4), note: printed .338 at Ä_1m = 400;
-    × 0.8 for Ä_1m = 500}
-- {id: P25, kind: pot, number: 25, input: eta_n, setting: 0.1464, definition: ω_A1² g Y'_1A1 (η̈_1m/Ä_1m), equation: Appendix A (4), note: printed .183
-    at Ä_1m = 400; × 0.8 for Ä_1m = 500. Ratio read η_1m/Ä_1m}
+- id: A1_n
+  kind: inverter
+  inputs:
+  - {from: A1}
+  variable: A1
+  max: 1.0
+  units: m/s^2
+  definition: −A_1/A_1m
+  equation: Appendix A (3), (4)
+  note: 'not in the report''s diagram: a spare inverter, so pot 23 feeds +g2 A_1 into the inverting β̈ summer (readings §10)'
+- {id: P24, kind: pot, number: 24, input: Ydd_n, setting: 0.4056, definition: ω_A1² Ÿ_m/Ä_1m, equation: Appendix A (4), note: printed .338 at Ä_1m = 400
+    and Ÿ_m = 0.2; × 0.8 for Ä_1m = 500 and × 3/2 for Ÿ_m = 0.3}
+- {id: P25, kind: pot, number: 25, input: eta, setting: 0.1464, definition: ω_A1² g Y'_1A1 (η̈_1m/Ä_1m), equation: Appendix A (4), note: 'printed .183 at
+    Ä_1m = 400; × 0.8 for Ä_1m = 500. Ratio read η_1m/Ä_1m. Enters −ω_A² g |Y''_1A| η_1: the accelerometer''s mode slope Y''_1A is negative in this reading
+    (readings §10); fed from +η_1'}
 - {id: P26, kind: pot, number: 26, input: Ad, setting: 0.364, definition: 2ζ_A1 ω_A1 Ȧ_1m/A_1m, equation: Appendix A (4), note: printed .455 at Ä_1m = 400;
     × 0.8 for Ä_1m = 500. Denominator read Ä_1m}
-- {id: P27, kind: pot, number: 27, input: etadd_n, setting: 0.588, definition: ω_A1² Y_1A1 (η̈_1m/Ä_1m), equation: Appendix A (4), note: printed .735 at
-    Ä_1m = 400; × 0.8 for Ä_1m = 500}
+- {id: P27, kind: pot, number: 27, input: etadd, setting: 0.588, definition: ω_A1² Y_1A1 (η̈_1m/Ä_1m), equation: Appendix A (4), note: 'printed .735 at
+    Ä_1m = 400; × 0.8 for Ä_1m = 500. Enters −ω_A² |Y_1A| η̈_1: the mode displacement at the accelerometer Y_1A is negative in this reading (readings §10);
+    fed from +η̈_1'}
 - {id: P28, kind: pot, number: 28, input: A1, setting: 0.5408, definition: ω_A1² (A_1m/A_1m), equation: Appendix A (4), note: 'printed .626, inconsistent
     with pots 24 and 26 (ω_A = 50.0 against 52.0); the reading''s 0.676 (readings §4), × 0.8 for Ä_1m = 500. Ratio read A_1m/Ä_1m'}
 - {id: P29, kind: pot, number: 29, input: phidd, setting: 0, definition: ω_A1² X_A1 (φ̈_m/Ä_1m), equation: Appendix A (4), note: 'printed 0: X_A = 0, accelerometer
@@ -503,6 +521,16 @@ elements:
   units: m/s^2
   definition: −η̈_1/η̈_1m
   equation: Appendix A (7)
+- id: etadd
+  kind: inverter
+  inputs:
+  - {from: etadd_n}
+  variable: eta1dd
+  max: 1.6
+  units: m/s^2
+  definition: +η̈_1/η̈_1m
+  equation: Appendix A (4), (7)
+  note: 'not in the report''s diagram: a spare inverter, so pot 27 can feed −ω_A² |Y_1A| η̈_1 (readings §10)'
 - id: etad
   kind: integrator
   inputs:
@@ -545,8 +573,9 @@ elements:
     §1)}
 - {id: P41, kind: pot, number: 41, input: etad_n, setting: 0.0167, definition: 2ζ_B1 W_B1 η̇_1m/η̈_1m, equation: Appendix A (7)}
 - {id: P42, kind: pot, number: 42, input: eta_n, setting: 0.7, definition: ω_B1² (η_1m/η̇_1m), equation: Appendix A (7), note: denominator read η̈_1m}
-- {id: P43, kind: pot, number: 43, input: alpha, setting: 0.545, definition: (QD_1/M_B1)(α_m/η̈_1m), equation: Appendix A (7), note: 'scheduled: 0.545 ×
-    1 (the divisor of FQ) × gain 1/1, through M43'}
+- {id: P43, kind: pot, number: 43, input: alpha_n, setting: 0.545, definition: (QD_1/M_B1)(α_m/η̈_1m), equation: Appendix A (7), note: 'enters −|QD_1/M_B1|
+    α: the generalized aerodynamic force D_1 of mode 1 is negative in this reading (readings §10); fed from −α; scheduled: 0.545 × 1 (the divisor of FQ)
+    × gain 1/1, through M43'}
 - {id: P44, kind: pot, number: 44, input: beta, setting: 0.302, definition: F_s1 Y_E/M_B1 β_m/η̈_1m, equation: Appendix A (7)}
 recorder:
   channels:
