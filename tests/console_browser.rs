@@ -391,11 +391,11 @@ fn the_console_works_in_chromium() {
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         assert_eq!(std::fs::read_to_string(&patch).unwrap(), text, "the original now holds the same text");
 
-        // Optimise over pot 23 alone (a few dozen evaluations): the path is
-        // drawn as it comes, the optimum reported, and Apply puts it on the pot.
+        // Optimise over pots 18 and 23 (a few dozen evaluations): the path is
+        // drawn as it comes, the optimum reported, and Apply puts it on the pots.
         let over = c.find(Locator::Css("#opt-over")).await.unwrap();
         over.clear().await.unwrap();
-        over.send_keys("P23").await.unwrap();
+        over.send_keys("P18,P23").await.unwrap();
         c.find(Locator::Css("#opt-unstable")).await.unwrap().click().await.unwrap();
         c.find(Locator::Css("#btn-optimise")).await.unwrap().click().await.unwrap();
         until(&c, 60, "the optimum", "return document.getElementById('opt-status').dataset.state === 'done';").await;
@@ -403,7 +403,14 @@ fn the_console_works_in_chromium() {
         assert!(n.as_u64().unwrap() >= 3, "the path: {n}");
         let status = js(&c, "return document.getElementById('opt-status').textContent;").await;
         assert!(status.as_str().unwrap().contains("optimum 3σ BM"), "{status}");
-        let x = js(&c, "return JSON.parse(document.getElementById('opt-status').dataset.optimum)[0];").await;
+        let x = js(&c, "return JSON.parse(document.getElementById('opt-status').dataset.optimum)[1];").await;
+        // The panel with its path, for docs/console.md.
+        let panel = c.find(Locator::Css("#optimise-panel")).await.unwrap();
+        let png = panel.screenshot().await.unwrap();
+        assert!(png.starts_with(b"\x89PNG"), "a PNG of the Optimise panel");
+        let tmp = figures.join(format!(".console-optimise.png.{}.tmp", std::process::id()));
+        std::fs::write(&tmp, &png).unwrap();
+        std::fs::rename(&tmp, figures.join("console-optimise.png")).unwrap();
         c.find(Locator::Css("#btn-opt-apply")).await.unwrap().click().await.unwrap();
         until(&c, 20, "the optimum on pot 23", &format!(
             "const v = window.anacomp; return v.state.settings[v.panel.pots.findIndex((p) => p.id === 'P23')] === {x};"

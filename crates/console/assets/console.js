@@ -721,7 +721,7 @@
       const box = { L: x0 + 70, T: 22, w: w - 84, h: H - 58 };
       const n = Math.max(o.points.length - 1, 1);
       const xr = [0, n];
-      const ys = series.flatMap((s) => s.pts.map((p) => p[1]));
+      const ys = series.flatMap((s) => s.pts.concat(s.dots || []).map((p) => p[1]));
       yr = yr || (ys.length ? niceRange(Math.min(...ys), Math.max(...ys)) : [0, 1]);
       g.save(); g.beginPath(); g.rect(x0, 0, w, H); g.clip(); g.translate(x0, 0);
       axes(g, w, H, { ...box, L: 70 }, xr, yr, 'evaluation', yl);
