@@ -28,6 +28,7 @@ except ImportError as e:  # say so rather than pass silently
 
 
 def main():
+    print(f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS', 'unset (OpenBLAS picks)')}")
     if len(sys.argv) != 2:
         print(__doc__)
         sys.exit(2)

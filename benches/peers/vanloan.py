@@ -11,6 +11,7 @@ Prints the mean squares in machine units² (to compare with anacomp's) and the
 median time of one whole job (both outputs) over many repetitions.
 """
 import json
+import os
 import sys
 import time
 
@@ -47,6 +48,7 @@ def job(a, b, c, q, t2):
 
 
 def main():
+    print(f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS', 'unset (OpenBLAS picks)')}")
     if len(sys.argv) != 2:
         print(__doc__)
         sys.exit(2)
