@@ -368,6 +368,25 @@ impl LtiRk4 {
         }
     }
 
+    /// Whether the patch has a nonlinear tail (its states need the ops, which
+    /// [`LtiRk4::step_states_batch`] does not compute).
+    pub fn has_tail(&self) -> bool {
+        !self.tail.ops.is_empty()
+    }
+
+    /// One step of `lanes` paths side by side: the states of `to` (n × lanes)
+    /// from the states and inputs of `from` ((n + wu) × lanes), each row's
+    /// values of the paths contiguous (`x[row * lanes + path]`). Only the
+    /// state rows are computed; each (row, path) takes the same
+    /// multiply-adds in the same order as [`LtiRk4::step`], so every path
+    /// gets the bits it gets alone, whatever `lanes` is. Needs no tail
+    /// ([`LtiRk4::has_tail`]).
+    #[inline]
+    pub fn step_states_batch(&self, from: &[f64], to: &mut [f64], lanes: usize) {
+        debug_assert!(!self.has_tail());
+        self.step.gemm_rows(self.n, from, lanes, to);
+    }
+
     /// Fills the outputs of buffer `b` (the extra amplifiers, the end
     /// operands, the tail ops) from the slot values of an evaluation at `b`'s
     /// state.
@@ -386,6 +405,14 @@ impl LtiRk4 {
         }
     }
 }
+
+/// Paths per tile of the batch kernel: a tile is [`HALF`] rows × `LANES`
+/// paths of partial sums, eight SSE2 registers, so the tile stays in
+/// registers with room for the operands.
+const LANES: usize = 4;
+
+/// Rows per tile of the batch kernel: half a block of [`Packed`].
+const HALF: usize = BLOCK / 2;
 
 /// Rows per block of [`Packed`]: eight partial sums are four independent
 /// two-wide chains, enough to hide the adder's latency.
@@ -435,6 +462,107 @@ impl Packed {
             let end = (r0 + BLOCK).min(self.rows);
             for (r, &a) in (r0..end).zip(&acc) {
                 out[if r < split { r } else { r + gap }] = a;
+            }
+        }
+    }
+
+    /// The first `rows` rows of P X for `lanes` columns of X: `x` is
+    /// cols × lanes and `out` rows × lanes, each row's lanes contiguous.
+    /// Per (row, lane) the sum runs over the columns in order from 0.0 with
+    /// one rounded product and one rounded add each, as in
+    /// [`Packed::gemv_split`]: the same bits.
+    fn gemm_rows(&self, rows: usize, x: &[f64], lanes: usize, out: &mut [f64]) {
+        let cols = self.cols;
+        let rows = rows.min(self.rows);
+        let x = &x[..cols * lanes];
+        let out = &mut out[..rows * lanes];
+        let per_block = BLOCK * cols;
+        for (blk, chunk) in self.data.chunks_exact(per_block).enumerate() {
+            for half in 0..BLOCK / HALF {
+                let r0 = blk * BLOCK + half * HALF;
+                if r0 >= rows {
+                    return;
+                }
+                let nr = (rows - r0).min(HALF);
+                let j0 = half * HALF;
+                let mut l0 = 0;
+                while l0 + LANES <= lanes {
+                    let mut acc = [[0.0f64; LANES]; HALF];
+                    for c in 0..cols {
+                        let m: &[f64; HALF] = chunk[c * BLOCK + j0..c * BLOCK + j0 + HALF]
+                            .try_into()
+                            .expect("a half block");
+                        let xv: &[f64; LANES] = x[c * lanes + l0..c * lanes + l0 + LANES]
+                            .try_into()
+                            .expect("a tile of lanes");
+                        for j in 0..HALF {
+                            for l in 0..LANES {
+                                acc[j][l] += m[j] * xv[l];
+                            }
+                        }
+                    }
+                    for (j, a) in acc.iter().enumerate().take(nr) {
+                        let at = (r0 + j) * lanes + l0;
+                        out[at..at + LANES].copy_from_slice(a);
+                    }
+                    l0 += LANES;
+                }
+                for l in l0..lanes {
+                    let mut acc = [0.0f64; HALF];
+                    for c in 0..cols {
+                        let xc = x[c * lanes + l];
+                        for j in 0..HALF {
+                            acc[j] += chunk[c * BLOCK + j0 + j] * xc;
+                        }
+                    }
+                    for (j, &a) in acc.iter().enumerate().take(nr) {
+                        out[(r0 + j) * lanes + l] = a;
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The batch kernel gives each lane the single-path kernel's bits, for
+    /// any number of lanes (whole tiles, a remainder, one lane) and rows
+    /// that end inside a block or a half block.
+    #[test]
+    fn batch_kernel_is_the_single_path_kernel_bit_for_bit() {
+        let mut z = 0x1234_5678_9abc_def0u64;
+        let mut next = || {
+            z ^= z << 13;
+            z ^= z >> 7;
+            z ^= z << 17;
+            (z >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for (rows, cols) in [(1, 3), (5, 7), (8, 9), (13, 15), (20, 22)] {
+            let m: Vec<f64> = (0..rows * cols).map(|_| next()).collect();
+            let p = Packed::from_col_major(&m, rows, cols);
+            for lanes in [1, 3, 4, 5, 64] {
+                let x: Vec<f64> = (0..cols * lanes).map(|_| next() * 1e3).collect();
+                let mut out = vec![f64::NAN; rows * lanes];
+                p.gemm_rows(rows, &x, lanes, &mut out);
+                for l in 0..lanes {
+                    let xl: Vec<f64> = (0..cols).map(|c| x[c * lanes + l]).collect();
+                    let mut one = vec![0.0; rows];
+                    p.gemv_split(&xl, &mut one, rows, 0);
+                    for r in 0..rows {
+                        assert_eq!(
+                            out[r * lanes + l].to_bits(),
+                            one[r].to_bits(),
+                            "{rows}×{cols}, {lanes} lanes, row {r} lane {l}"
+                        );
+                    }
+                }
+                // Fewer rows than the matrix: the state rows only.
+                let mut part = vec![f64::NAN; (rows - 1).max(1) * lanes];
+                p.gemm_rows((rows - 1).max(1), &x, lanes, &mut part);
+                assert_eq!(part[..], out[..part.len()]);
             }
         }
     }

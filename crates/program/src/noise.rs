@@ -25,9 +25,73 @@ pub fn gaussian(seed: u64, tick: u64) -> f64 {
     (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
 }
 
+/// `out[i] = gaussian(seed, tick0 + i)`: a block of one generator's
+/// numbers, the same values as drawn one by one. The hashes are done for
+/// the whole block before the logarithms and cosines, so the integer part
+/// runs without waiting on them.
+pub fn gaussian_block(seed: u64, tick0: u64, out: &mut [f64]) {
+    let mut u2 = [0.0f64; 64];
+    for chunk in out.chunks_mut(64).enumerate() {
+        let (c, block) = chunk;
+        let base = tick0.wrapping_add(64 * c as u64);
+        for (i, (o, v)) in block.iter_mut().zip(u2.iter_mut()).enumerate() {
+            let h = mix(seed ^ mix(base.wrapping_add(i as u64)));
+            *o = unit_open(h);
+            *v = unit_open(mix(h));
+        }
+        for (o, &v) in block.iter_mut().zip(&u2) {
+            *o = (-2.0 * o.ln()).sqrt() * (std::f64::consts::TAU * v).cos();
+        }
+    }
+}
+
+impl crate::Program {
+    /// The noise generators as (slot, √q, seed), in the order of the noise
+    /// columns of [`crate::LtiRk4`]'s u = [1, noise…]; a generator holds
+    /// √q / √clock · gaussian(seed, tick) over each period (see
+    /// [`crate::Program::set_noise`]).
+    pub fn noise_sources(&self) -> &[(u32, f64, u64)] {
+        &self.noises
+    }
+
+    /// Gives the noise generator at `slot` the seed `seed`: a Monte Carlo
+    /// study compiles once and reseeds per path. False when `slot` is not a
+    /// noise generator.
+    pub fn set_noise_seed(&mut self, slot: u32, seed: u64) -> bool {
+        match self.noises.iter_mut().find(|n| n.0 == slot) {
+            Some(n) => {
+                n.2 = seed;
+                true
+            }
+            None => false,
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn blocks_are_the_numbers_drawn_one_by_one() {
+        for (seed, tick0, len) in [
+            (3u64, 0u64, 1usize),
+            (11, 5, 64),
+            (u64::MAX, u64::MAX - 70, 200),
+        ] {
+            let mut b = vec![0.0; len];
+            gaussian_block(seed, tick0, &mut b);
+            for (i, v) in b.iter().enumerate() {
+                let one = gaussian(seed, tick0.wrapping_add(i as u64));
+                assert_eq!(
+                    v.to_bits(),
+                    one.to_bits(),
+                    "seed {seed} tick {}",
+                    tick0 + i as u64
+                );
+            }
+        }
+    }
 
     #[test]
     fn moments_are_standard_normal() {
