@@ -4,15 +4,14 @@
 
 use anacomp_adjoint::Request;
 use anacomp_netlist::{Netlist, Part};
-use anacomp_program::Program;
-use anacomp_run::{run, Record, RunOptions, Solver};
+use anacomp_run::Solver;
 use anacomp_shard::{Moments, Payload};
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::adjoint_run::{scaled_adjoint, weighting_function, WeightingFunction};
 use crate::exact::ExactModel;
 use crate::linear::{lyapunov, lyapunov_along, LinearModel};
+use crate::montecarlo::{PathRun, Study};
 use crate::nonlinear::{EquivalentGain, StatLin};
 use crate::StatsError;
 
@@ -535,17 +534,45 @@ fn monte_carlo_partial_at(
     times: &[f64],
     progress: &anacomp_guard::Progress,
 ) -> Result<(Vec<MonteCarloSums>, bool), StatsError> {
-    let q = intensity(net, req)?;
-    let dt = req.dt.unwrap_or(net.run.dt());
-    let rk4 = Solver::rk4(dt)?;
-    let input = net.find(&req.input).expect("checked");
-    let mut keep = vec![input];
-    for o in &req.outputs {
-        keep.push(
-            net.find(o)
-                .ok_or_else(|| StatsError::NotFound { name: o.clone() })?,
-        );
+    monte_carlo_partial_by(net, req, paths, times, progress, PathRun::default())
+}
+
+/// [`monte_carlo_sums_at`] with the paths run as `how` says: every way
+/// gives the same sums (to 1e-12 relative between the batched and the
+/// per-path runs; bit for bit across batch sizes and threads). For tests
+/// and benches; the estimators batch.
+pub fn monte_carlo_sums_by(
+    net: &Netlist,
+    req: &StatsRequest,
+    paths: std::ops::Range<u64>,
+    times: &[f64],
+    how: PathRun,
+) -> Result<Vec<MonteCarloSums>, StatsError> {
+    let (sums, complete) = monte_carlo_partial_by(
+        net,
+        req,
+        paths,
+        times,
+        &anacomp_guard::Progress::none(),
+        how,
+    )?;
+    if !complete {
+        return Err(StatsError::Run(anacomp_run::RunError::Interrupted {
+            time: 0.0,
+        }));
     }
+    Ok(sums)
+}
+
+fn monte_carlo_partial_by(
+    net: &Netlist,
+    req: &StatsRequest,
+    paths: std::ops::Range<u64>,
+    times: &[f64],
+    progress: &anacomp_guard::Progress,
+    how: PathRun,
+) -> Result<(Vec<MonteCarloSums>, bool), StatsError> {
+    let q = intensity(net, req)?;
     let empty = MonteCarloSums {
         outputs: req
             .outputs
@@ -562,110 +589,7 @@ fn monte_carlo_partial_at(
             .collect(),
     };
     let empty = vec![empty; times.len()];
-    let until = times.last().copied().unwrap_or(req.t2);
-    // One time at the end of the run: its last sample, at the patch's
-    // sampling (what the sharded runs have always summed).
-    let single = times.len() == 1;
-    let ts = net.run.time_scale;
-    // Only what the outputs depend on is run: a mean-square chain or
-    // a recorder-only branch downstream would be work for nothing, and
-    // without it the patch is often linear, which runs as one matrix.
-    let net = &net.upstream_of(&keep);
-    let input = net.find(&req.input).expect("kept");
-    let slots: Vec<u32> = req
-        .outputs
-        .iter()
-        .map(|o| net.find(o).expect("kept").0)
-        .collect();
-    let sample_run = |k: u64| -> Result<Option<Vec<Vec<f64>>>, StatsError> {
-        if anacomp_guard::cancel::interrupted() {
-            return Ok(None);
-        }
-        let mut n = net.clone();
-        for (i, e) in n.elements.iter_mut().enumerate() {
-            if let Part::Noise { intensity, seed } = &mut e.part {
-                if i == input.index() {
-                    *intensity = q;
-                    *seed = req.seed.wrapping_add(k);
-                } else {
-                    *intensity = 0.0;
-                }
-            }
-            // The statistics are of the response from rest: no initial conditions.
-            if let Part::Integrator { ic, .. } = &mut e.part {
-                *ic = anacomp_netlist::Ic::Value(0.0);
-            }
-        }
-        n.run.noise_clock = dt;
-        let prog = Program::compile(&n).map_err(|e| StatsError::Generated(e.to_string()))?;
-        let r = match run(
-            &n,
-            &prog,
-            &RunOptions {
-                solver: Some(rk4),
-                until: Some(until),
-                sample: if single { None } else { Some(dt / ts) },
-                record: Record::Slots(slots.clone()),
-                ..RunOptions::default()
-            },
-        ) {
-            Ok(r) => r,
-            Err(anacomp_run::RunError::Interrupted { .. }) => return Ok(None),
-            Err(e) => return Err(e.into()),
-        };
-        progress.add(1);
-        if single {
-            return Ok(Some(vec![r
-                .traces
-                .iter()
-                .map(|t| *t.last().expect("samples"))
-                .collect()]));
-        }
-        Ok(Some(
-            times
-                .iter()
-                .map(|&t| {
-                    let i = r.time.partition_point(|&x| x < t).min(r.time.len() - 1);
-                    let i = if i > 0 && (r.time[i - 1] - t).abs() < (r.time[i] - t).abs() {
-                        i - 1
-                    } else {
-                        i
-                    };
-                    r.traces.iter().map(|tr| tr[i]).collect()
-                })
-                .collect(),
-        ))
-    };
-    let wanted = paths.end - paths.start;
-    // Exact sums: rayon's split of the range and the order it adds the
-    // threads' sums in cannot change a bit.
-    paths
-        .into_par_iter()
-        .map(sample_run)
-        .try_fold(
-            || empty.clone(),
-            |mut acc, y| {
-                if let Some(y) = y? {
-                    for (a, v) in acc.iter_mut().zip(&y) {
-                        a.push(v);
-                    }
-                }
-                Ok(acc)
-            },
-        )
-        .try_reduce(
-            || empty.clone(),
-            |mut a, b| {
-                for (x, y) in a.iter_mut().zip(&b) {
-                    x.merge(y);
-                }
-                Ok(a)
-            },
-        )
-        .map(|s: Vec<MonteCarloSums>| {
-            let done = s.first().is_none_or(|f| f.paths() == wanted);
-            (s, done)
-        })
+    Study::new(net, req, q, times)?.sums(paths, how, &empty, progress)
 }
 
 /// One output's Monte Carlo sums: n, Σ, Σ² of its paths' squared values at t2.
@@ -690,7 +614,7 @@ pub struct MonteCarloSums {
 
 impl MonteCarloSums {
     /// Adds one path's outputs y(t2) (machine units).
-    fn push(&mut self, y: &[f64]) {
+    pub(crate) fn push(&mut self, y: &[f64]) {
         for (o, &v) in self.outputs.iter_mut().zip(y) {
             // The observation is the rounded square: the same f64 on every
             // machine, so the exact sums of it are too.
@@ -698,7 +622,7 @@ impl MonteCarloSums {
         }
     }
 
-    fn merge(&mut self, other: &MonteCarloSums) {
+    pub(crate) fn merge(&mut self, other: &MonteCarloSums) {
         for (a, b) in self.outputs.iter_mut().zip(&other.outputs) {
             a.squares.merge(&b.squares);
         }

@@ -19,6 +19,7 @@ mod direct;
 mod estimators;
 mod exact;
 mod linear;
+mod montecarlo;
 mod nonlinear;
 mod sweep_part;
 
@@ -29,7 +30,7 @@ pub use axis::{grid, grid_size, parse_axes, parse_vary, Axis, MAX_AXIS_VALUES};
 pub use direct::direct_weighting;
 pub use estimators::{
     adjoint_output_stats, adjoint_output_stats_fine, check_budget, monte_carlo_partial,
-    monte_carlo_sums, monte_carlo_sums_at, output_stats, output_stats_along,
+    monte_carlo_sums, monte_carlo_sums_at, monte_carlo_sums_by, output_stats, output_stats_along,
     statistical_linearization, Estimator, MonteCarloSums, OutputStats, OutputSums, StatLinAt,
     StatsRequest,
 };
@@ -37,6 +38,7 @@ pub use exact::ExactModel;
 pub use linear::{
     lyapunov, lyapunov_along, slowest_root, AffineStateSpace, LinearModel, StateSpace,
 };
+pub use montecarlo::{PathRun, DEFAULT_LANES};
 pub use nonlinear::{
     argument, first_nonlinear, gaussian_gain, kinks, normal_cdf, role, roles, switch_gain,
     EquivalentGain, Role, StatLin, SwitchGain,
