@@ -470,8 +470,34 @@ impl Packed {
     /// cols × lanes and `out` rows × lanes, each row's lanes contiguous.
     /// Per (row, lane) the sum runs over the columns in order from 0.0 with
     /// one rounded product and one rounded add each, as in
-    /// [`Packed::gemv_split`]: the same bits.
+    /// [`Packed::gemv_split`]: the same bits, with SSE2's two-wide registers
+    /// or AVX's four-wide ones (Rust never fuses a multiply and an add).
     fn gemm_rows(&self, rows: usize, x: &[f64], lanes: usize, out: &mut [f64]) {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx") {
+            // SAFETY: the processor has AVX, checked just above.
+            return unsafe { self.gemm_rows_avx(rows, x, lanes, out) };
+        }
+        self.gemm_rows_tiled::<LANES>(rows, x, lanes, out)
+    }
+
+    /// [`Packed::gemm_rows`] compiled for AVX: tiles twice as wide.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    unsafe fn gemm_rows_avx(&self, rows: usize, x: &[f64], lanes: usize, out: &mut [f64]) {
+        self.gemm_rows_tiled::<{ 2 * LANES }>(rows, x, lanes, out)
+    }
+
+    /// [`Packed::gemm_rows`] in tiles of [`HALF`] rows × `L` lanes, the
+    /// lanes past the last whole tile one at a time.
+    #[inline(always)]
+    fn gemm_rows_tiled<const L: usize>(
+        &self,
+        rows: usize,
+        x: &[f64],
+        lanes: usize,
+        out: &mut [f64],
+    ) {
         let cols = self.cols;
         let rows = rows.min(self.rows);
         let x = &x[..cols * lanes];
@@ -486,26 +512,26 @@ impl Packed {
                 let nr = (rows - r0).min(HALF);
                 let j0 = half * HALF;
                 let mut l0 = 0;
-                while l0 + LANES <= lanes {
-                    let mut acc = [[0.0f64; LANES]; HALF];
+                while l0 + L <= lanes {
+                    let mut acc = [[0.0f64; L]; HALF];
                     for c in 0..cols {
                         let m: &[f64; HALF] = chunk[c * BLOCK + j0..c * BLOCK + j0 + HALF]
                             .try_into()
                             .expect("a half block");
-                        let xv: &[f64; LANES] = x[c * lanes + l0..c * lanes + l0 + LANES]
+                        let xv: &[f64; L] = x[c * lanes + l0..c * lanes + l0 + L]
                             .try_into()
                             .expect("a tile of lanes");
                         for j in 0..HALF {
-                            for l in 0..LANES {
+                            for l in 0..L {
                                 acc[j][l] += m[j] * xv[l];
                             }
                         }
                     }
                     for (j, a) in acc.iter().enumerate().take(nr) {
                         let at = (r0 + j) * lanes + l0;
-                        out[at..at + LANES].copy_from_slice(a);
+                        out[at..at + L].copy_from_slice(a);
                     }
-                    l0 += LANES;
+                    l0 += L;
                 }
                 for l in l0..lanes {
                     let mut acc = [0.0f64; HALF];
@@ -547,6 +573,16 @@ mod tests {
                 let x: Vec<f64> = (0..cols * lanes).map(|_| next() * 1e3).collect();
                 let mut out = vec![f64::NAN; rows * lanes];
                 p.gemm_rows(rows, &x, lanes, &mut out);
+                // The SSE2 tiles and the AVX ones, whichever the machine runs.
+                for tiled in [
+                    Packed::gemm_rows_tiled::<LANES>
+                        as fn(&Packed, usize, &[f64], usize, &mut [f64]),
+                    Packed::gemm_rows_tiled::<{ 2 * LANES }>,
+                ] {
+                    let mut o = vec![f64::NAN; rows * lanes];
+                    tiled(&p, rows, &x, lanes, &mut o);
+                    assert_eq!(o, out);
+                }
                 for l in 0..lanes {
                     let xl: Vec<f64> = (0..cols).map(|c| x[c * lanes + l]).collect();
                     let mut one = vec![0.0; rows];

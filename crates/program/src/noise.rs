@@ -26,21 +26,33 @@ pub fn gaussian(seed: u64, tick: u64) -> f64 {
 }
 
 /// `out[i] = gaussian(seed, tick0 + i)`: a block of one generator's
-/// numbers, the same values as drawn one by one. The hashes are done for
-/// the whole block before the logarithms and cosines, so the integer part
-/// runs without waiting on them.
+/// numbers, the same values as drawn one by one. Each step of Box–Muller
+/// runs over the whole block before the next (the hashes, the logarithms,
+/// the cosines, then the square roots and products, which vectorise), so no
+/// step waits on the one before. The logarithm and the cosine are the
+/// platform's and cost most of it (docs/performance.md, "Monte Carlo,
+/// batched").
 pub fn gaussian_block(seed: u64, tick0: u64, out: &mut [f64]) {
-    let mut u2 = [0.0f64; 64];
-    for chunk in out.chunks_mut(64).enumerate() {
-        let (c, block) = chunk;
-        let base = tick0.wrapping_add(64 * c as u64);
-        for (i, (o, v)) in block.iter_mut().zip(u2.iter_mut()).enumerate() {
+    const CHUNK: usize = 64;
+    let mut u1 = [0.0f64; CHUNK];
+    let mut u2 = [0.0f64; CHUNK];
+    for (c, block) in out.chunks_mut(CHUNK).enumerate() {
+        let base = tick0.wrapping_add((CHUNK * c) as u64);
+        let len = block.len();
+        let (u1, u2) = (&mut u1[..len], &mut u2[..len]);
+        for (i, (a, b)) in u1.iter_mut().zip(u2.iter_mut()).enumerate() {
             let h = mix(seed ^ mix(base.wrapping_add(i as u64)));
-            *o = unit_open(h);
-            *v = unit_open(mix(h));
+            *a = unit_open(h);
+            *b = unit_open(mix(h));
         }
-        for (o, &v) in block.iter_mut().zip(&u2) {
-            *o = (-2.0 * o.ln()).sqrt() * (std::f64::consts::TAU * v).cos();
+        for a in u1.iter_mut() {
+            *a = a.ln();
+        }
+        for b in u2.iter_mut() {
+            *b = (std::f64::consts::TAU * *b).cos();
+        }
+        for ((o, &l), &c) in block.iter_mut().zip(u1.iter()).zip(u2.iter()) {
+            *o = (-2.0 * l).sqrt() * c;
         }
     }
 }
