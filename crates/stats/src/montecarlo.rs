@@ -307,7 +307,7 @@ impl<'r> Study<'r> {
         // and the last sample is the state after the last one.
         let t_total = modes[op].duration;
         let steps = (t_total / self.dt).round();
-        if !(steps >= 1.0) || (steps * self.dt - t_total).abs() > 1e-9 * self.dt {
+        if !steps.is_finite() || steps < 1.0 || (steps * self.dt - t_total).abs() > 1e-9 * self.dt {
             return Ok(None);
         }
         let steps = steps as usize;
