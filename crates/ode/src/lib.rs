@@ -37,7 +37,7 @@ mod solver;
 mod stepper;
 
 pub use dopri5::{Dopri5, Dopri5Stepper, InterpolateError, Stats, StepError, StepInfo, Tolerances};
-pub use rk4::{Rk4, Rk4Stepper};
+pub use rk4::{fixed_step, Rk4, Rk4Stepper};
 pub use solver::{positive, Settings, Solver, SolverArgs, SolverError, SolverKind, SolverStepper};
 pub use stepper::{hermite, locate, Event, EventState, Stepper, Stop};
 

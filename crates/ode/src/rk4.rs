@@ -129,6 +129,24 @@ impl Rk4 {
     }
 }
 
+/// A fixed step of `dt` from `t` towards `t_limit`: (h, the step's end).
+/// The last step is shortened to land on the limit, and a step that ends
+/// within rounding of the limit ends on it. Every fixed-step stepper (the
+/// run crate's matrix and folded steppers too) steps this way.
+pub fn fixed_step(t: f64, dt: f64, t_limit: f64) -> (f64, f64) {
+    let h = if t_limit - t < dt * (1.0 + 1e-9) {
+        t_limit - t
+    } else {
+        dt
+    };
+    let t1 = if (t_limit - (t + h)).abs() < 1e-12 * t_limit.abs().max(1.0) {
+        t_limit
+    } else {
+        t + h
+    };
+    (h, t1)
+}
+
 /// RK4 as a [`Stepper`]: steps of `dt` (shorter to land on a limit), the
 /// slope at each step end from [`System::observe`] doubling as the next
 /// step's first stage, cubic Hermite interpolation inside a step, and
@@ -194,17 +212,7 @@ impl<S: System> Stepper<S> for Rk4Stepper {
 
     fn step(&mut self, sys: &mut S, t_limit: f64) -> Result<Stop, StepError<S::Error>> {
         let t = self.t;
-        let h = if t_limit - t < self.dt * (1.0 + 1e-9) {
-            t_limit - t
-        } else {
-            self.dt
-        };
-        // A step that ends within rounding of the limit ends on it.
-        let t1 = if (t_limit - (t + h)).abs() < 1e-12 * t_limit.abs().max(1.0) {
-            t_limit
-        } else {
-            t + h
-        };
+        let (h, t1) = fixed_step(t, self.dt, t_limit);
         self.t0 = t;
         std::mem::swap(&mut self.y0, &mut self.y);
         std::mem::swap(&mut self.f0, &mut self.f);

@@ -91,12 +91,14 @@ impl Program {
     /// time-invariant but for a tail nothing reads back from (see the module
     /// notes), and small enough (at most 64 states) for a dense matrix to pay.
     pub fn lti_rk4(&self, h: f64) -> Option<LtiRk4> {
-        self.fast_derivs.as_ref()?;
-        let f = self.fold(true)?;
-        let n = f.n_states;
+        // The size first: every RK4 run asks, and a large patch should not
+        // pay for a fold it cannot use.
+        let n = self.states.len();
         if n == 0 || n > 64 {
             return None;
         }
+        self.fast_derivs.as_ref()?;
+        let f = self.fold(true)?;
         let wu = 1 + f.n_noise;
         let cols = n + wu;
         let mut a = DMatrix::<f64>::zeros(n, n);

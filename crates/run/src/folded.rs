@@ -8,7 +8,7 @@
 //! derivatives at its state: the slopes of the next step's first stage and
 //! of the Hermite interpolation, with no evaluation of their own.
 
-use anacomp_ode::{hermite, Stats, StepError, Stepper, Stop};
+use anacomp_ode::{fixed_step, hermite, Stats, StepError, Stepper, Stop};
 use anacomp_program::{EvalError, FoldedRk4, Program, Workspace};
 
 use crate::machine::{Check, Machine, Watched};
@@ -85,11 +85,7 @@ impl<'p> Stepper<Machine<'p>> for FoldedStepper {
     #[inline]
     fn step(&mut self, _m: &mut Machine<'p>, limit: f64) -> Result<Stop, StepError<EvalError>> {
         let t = self.t;
-        let h = if limit - t < self.dt * (1.0 + 1e-9) {
-            limit - t
-        } else {
-            self.dt
-        };
+        let (h, t1) = fixed_step(t, self.dt, limit);
         let f = &self.f;
         let n = f.n;
         let [b0, b1] = &mut self.bufs;
@@ -128,11 +124,7 @@ impl<'p> Stepper<Machine<'p>> for FoldedStepper {
         f.derivs(to, dy_to);
         self.cur ^= 1;
         self.t0 = t;
-        self.t = if (limit - (t + h)).abs() < 1e-12 * limit.abs().max(1.0) {
-            limit
-        } else {
-            t + h
-        };
+        self.t = t1;
         self.stats.accepted += 1;
         self.stats.rhs_evals += 4;
         Ok(if self.t == limit {
@@ -184,20 +176,11 @@ impl<'p> Watched<'p> for FoldedStepper {
     /// The states, the ops and the amplifiers with rows sit in the buffer;
     /// an inverter of one of them is read from its place, negated.
     fn layout(&self, m: &Machine<'p>) -> Option<Layout> {
-        let (prog, f) = (m.prog, &self.f);
-        let mut at = vec![usize::MAX; prog.n_slots() + 1];
-        for (k, s) in prog.state_slots().enumerate() {
-            at[s as usize] = k;
-        }
-        for (j, &s) in f.nl.iter().enumerate() {
-            at[s as usize] = f.nl_at() + j;
-        }
-        for (j, &s) in f.extra.iter().enumerate() {
-            at[s as usize] = f.extra_at() + j;
-        }
-        Some(crate::lti::layout_with_mirrors(
-            prog,
-            &at,
+        let f = &self.f;
+        let places = [(&f.nl[..], f.nl_at()), (&f.extra[..], f.extra_at())];
+        Some(crate::lti::buffer_layout(
+            m.prog,
+            &places,
             &f.mirrors,
             f.buf_len(),
         ))

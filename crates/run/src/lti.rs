@@ -11,7 +11,7 @@
 //! step.
 
 use anacomp_netlist::Mode;
-use anacomp_ode::{hermite, Rk4, Stats, StepError, Stepper, Stop};
+use anacomp_ode::{fixed_step, hermite, Rk4, Stats, StepError, Stepper, Stop};
 use anacomp_program::{EvalError, LtiRk4, Program, Workspace};
 
 use crate::machine::{Check, Machine, Watched};
@@ -122,11 +122,7 @@ impl<'p> Stepper<Machine<'p>> for LtiStepper {
     #[inline]
     fn step(&mut self, m: &mut Machine<'p>, limit: f64) -> Result<Stop, StepError<EvalError>> {
         let t = self.t;
-        let h = if limit - t < self.dt * (1.0 + 1e-9) {
-            limit - t
-        } else {
-            self.dt
-        };
+        let (h, t1) = fixed_step(t, self.dt, limit);
         // A step ending on a noise tick is (k+1)·clock − t: the same step as
         // the matrix's up to the rounding of t itself.
         let tol = 1e-12 * self.l.h + 4.0 * f64::EPSILON * t.abs();
@@ -139,11 +135,7 @@ impl<'p> Stepper<Machine<'p>> for LtiStepper {
         }
         self.cur ^= 1;
         self.t0 = t;
-        self.t = if (limit - (t + h)).abs() < 1e-12 * limit.abs().max(1.0) {
-            limit
-        } else {
-            t + h
-        };
+        self.t = t1;
         self.slopes = false;
         self.stats.accepted += 1;
         self.stats.rhs_evals += 4;
@@ -199,18 +191,9 @@ impl<'p> Watched<'p> for LtiStepper {
     /// The states and the amplifiers with rows sit in the buffer; an
     /// inverter of an amplifier is read from its source's place, negated.
     fn layout(&self, m: &Machine<'p>) -> Option<Layout> {
-        let (prog, l) = (m.prog, &self.l);
-        let mut at = vec![usize::MAX; prog.n_slots() + 1];
-        for (k, s) in prog.state_slots().enumerate() {
-            at[s as usize] = k;
-        }
-        for (j, &s) in l.extra.iter().enumerate() {
-            at[s as usize] = l.extra_at() + j;
-        }
-        for (j, &s) in l.nl.iter().enumerate() {
-            at[s as usize] = l.nl_at() + j;
-        }
-        Some(layout_with_mirrors(prog, &at, &l.mirrors, l.buf_len()))
+        let l = &self.l;
+        let places = [(&l.extra[..], l.extra_at()), (&l.nl[..], l.nl_at())];
+        Some(buffer_layout(m.prog, &places, &l.mirrors, l.buf_len()))
     }
 
     /// An output can only pass the limit by passing its peak, and NaN fails
@@ -233,14 +216,25 @@ impl<'p> Watched<'p> for LtiStepper {
     }
 }
 
-/// The watch's layout of a stepper's buffer: each amplifier at its place
-/// `at[slot]`, an inverter of a placed amplifier at its source's, negated.
-pub(crate) fn layout_with_mirrors(
+/// The watch's layout of a buffer of `len` values that starts with the
+/// states: each run of `places` is slots placed side by side from a
+/// position, and an inverter of a placed amplifier is read at its source's
+/// place, negated.
+pub(crate) fn buffer_layout(
     prog: &Program,
-    at: &[usize],
+    places: &[(&[u32], usize)],
     mirrors: &[(u32, u32)],
     len: usize,
 ) -> Layout {
+    let mut at = vec![usize::MAX; prog.n_slots() + 1];
+    for (k, s) in prog.state_slots().enumerate() {
+        at[s as usize] = k;
+    }
+    for &(slots, start) in places {
+        for (j, &s) in slots.iter().enumerate() {
+            at[s as usize] = start + j;
+        }
+    }
     let slots = prog.amplifier_slots();
     let mut sign = vec![1.0; slots.len()];
     let mut pos = Vec::with_capacity(slots.len());
