@@ -343,6 +343,13 @@ pub fn rescale_amplitudes(
     Ok(out)
 }
 
+/// The element index of the pot numbered `number`, if the patch has one.
+fn pot_index(net: &Netlist, number: u32) -> Option<usize> {
+    net.elements
+        .iter()
+        .position(|e| e.kind() == ElementKind::Pot && e.number == Some(number))
+}
+
 /// Writes settings from a forward pass into the patch's pots, matched by pot
 /// number: the pot's setting, and the gain of every amplifier input it feeds.
 /// The sign is the wiring's business and is left alone. Returns the new patch
@@ -355,11 +362,7 @@ pub fn apply_settings(
     let mut out = file.clone();
     let mut changed = Vec::new();
     for s in &settings.settings {
-        let Some(pot_idx) = net
-            .elements
-            .iter()
-            .position(|e| e.kind() == ElementKind::Pot && e.number == Some(s.number))
-        else {
+        let Some(pot_idx) = pot_index(net, s.number) else {
             continue;
         };
         let pot_id = net.elements[pot_idx].name.clone();
@@ -395,11 +398,7 @@ pub fn apply_settings(
 /// that feeds nothing); the caller then takes [`apply_settings`].
 pub fn apply_settings_to_netlist(net: &mut Netlist, settings: &ForwardResult) -> Option<()> {
     for s in &settings.settings {
-        let Some(pot_idx) = net
-            .elements
-            .iter()
-            .position(|e| e.kind() == ElementKind::Pot && e.number == Some(s.number))
-        else {
+        let Some(pot_idx) = pot_index(net, s.number) else {
             continue;
         };
         if !(0.0..=1.0).contains(&s.setting) || !offered(&net.machine.gains, s.gain) {
