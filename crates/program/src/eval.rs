@@ -275,12 +275,7 @@ impl Program {
             return Ok(());
         }
         self.gather_inputs(ws, y);
-        let x = &ws.inputs[..];
-        let mut start = 0usize;
-        for (d, &end) in dy.iter_mut().zip(ends) {
-            *d = dot(&entries[start..end as usize], x);
-            start = end as usize;
-        }
+        rows_into(ends, entries, &ws.inputs, dy);
         Ok(())
     }
 
@@ -311,17 +306,8 @@ impl Program {
         for (j, &(s, _, _)) in self.noises.iter().enumerate() {
             x[n + 1 + j] = ws.values[s as usize];
         }
-        let base = n + 1 + self.noises.len();
         let (steps, e) = &self.fast_nl;
-        let row = |r: (u32, u32), x: &[f64]| dot(&e[r.0 as usize..r.1 as usize], x);
-        for (j, step) in steps.iter().enumerate() {
-            x[base + j] = match *step {
-                NlStep::Mul { a, b } => row(a, x) * row(b, x),
-                NlStep::Fun { src, start, end } => {
-                    interpolate(&self.tables[start as usize..end as usize], row(src, x))
-                }
-            };
-        }
+        fill_nl(steps, e, &self.tables, n + 1 + self.noises.len(), x);
     }
 
     /// The right-hand side in one call: eval then derivs.
@@ -421,14 +407,50 @@ pub(crate) fn lin(terms: &[crate::compile::Term], v: &[f64]) -> f64 {
     acc
 }
 
-/// Σ coef·x[col] over sparse entries, for the folded linear form.
+/// The nonlinear columns of the folded form's x, from `base` on: each op
+/// of `steps` at the rows of its operands (ranges of `entries`) over the
+/// columns before it. Shared by the evaluator's fast paths and
+/// [`crate::FoldedRk4`].
 #[inline(always)]
-fn dot(entries: &[(u32, f64)], x: &[f64]) -> f64 {
+pub(crate) fn fill_nl(
+    steps: &[NlStep],
+    entries: &[(u32, f64)],
+    tables: &[(f64, f64)],
+    base: usize,
+    x: &mut [f64],
+) {
+    let row = |r: (u32, u32), x: &[f64]| dot(&entries[r.0 as usize..r.1 as usize], x);
+    for (j, step) in steps.iter().enumerate() {
+        x[base + j] = match *step {
+            NlStep::Mul { a, b } => row(a, x) * row(b, x),
+            NlStep::Fun { src, start, end } => {
+                interpolate(&tables[start as usize..end as usize], row(src, x))
+            }
+        };
+    }
+}
+
+/// out[r] = row r · x, the rows packed one after another in `e` with their
+/// ends in `ends`.
+#[inline(always)]
+pub(crate) fn rows_into(ends: &[u32], e: &[(u32, f64)], x: &[f64], out: &mut [f64]) {
+    let mut start = 0usize;
+    for (o, &end) in out.iter_mut().zip(ends) {
+        *o = dot(&e[start..end as usize], x);
+        start = end as usize;
+    }
+}
+
+/// Σ coef·x[col] over sparse entries, for the folded form.
+#[inline(always)]
+pub(crate) fn dot(entries: &[(u32, f64)], x: &[f64]) -> f64 {
     let mut acc = 0.0;
     for &(c, coef) in entries {
         debug_assert!((c as usize) < x.len());
-        // SAFETY: columns are < states + 1 + noises = x.len() by construction
-        // of `LinearForm` (checked in `Program::check_indices`).
+        // SAFETY: every column of the folded form is below its width
+        // (`Program::check_indices` asserts it at compile time), and every
+        // x passed here is at least that wide: a workspace's inputs are
+        // sized to it, and `FoldedRk4`'s methods assert it.
         acc += coef * unsafe { *x.get_unchecked(c as usize) };
     }
     acc

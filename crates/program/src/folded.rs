@@ -9,6 +9,7 @@
 //! function generators, no switching elements, rows that do not fill in.
 
 use crate::compile::{Entry, NlStep, Program};
+use crate::eval::rows_into;
 
 /// The folded form laid out for RK4. Buffers are [y (n) | 1, u (wu) | w (k)
 /// | extra amplifier outputs]; the first n + wu + k values are x.
@@ -97,18 +98,7 @@ impl FoldedRk4 {
     #[inline(always)]
     pub fn fill_nl(&self, x: &mut [f64]) {
         assert!(x.len() >= self.x_len());
-        let base = self.nl_at();
-        let e = &self.nl_e;
-        for (j, step) in self.steps.iter().enumerate() {
-            let row = |r: (u32, u32), x: &[f64]| dot(&e[r.0 as usize..r.1 as usize], x);
-            x[base + j] = match *step {
-                NlStep::Mul { a, b } => row(a, x) * row(b, x),
-                NlStep::Fun { src, start, end } => crate::eval::interpolate(
-                    &self.tables[start as usize..end as usize],
-                    row(src, x),
-                ),
-            };
-        }
+        crate::eval::fill_nl(&self.steps, &self.nl_e, &self.tables, self.nl_at(), x);
     }
 
     /// dy = F x.
@@ -125,27 +115,4 @@ impl FoldedRk4 {
         let (x, out) = b.split_at_mut(self.x_len());
         rows_into(&self.x_ends, &self.x_e, x, out);
     }
-}
-
-#[inline(always)]
-fn rows_into(ends: &[u32], e: &[Entry], x: &[f64], out: &mut [f64]) {
-    let mut start = 0usize;
-    for (o, &end) in out.iter_mut().zip(ends) {
-        *o = dot(&e[start..end as usize], x);
-        start = end as usize;
-    }
-}
-
-/// Σ coef·x[col]. Callers pass an x at least `x_len()` long.
-#[inline(always)]
-fn dot(entries: &[Entry], x: &[f64]) -> f64 {
-    let mut acc = 0.0;
-    for &(c, coef) in entries {
-        debug_assert!((c as usize) < x.len());
-        // SAFETY: every column of the folded form is below its width
-        // (`Program::check_indices` asserts it at compile time), which is
-        // `x_len()`, and every caller asserts `x.len() >= x_len()`.
-        acc += coef * unsafe { *x.get_unchecked(c as usize) };
-    }
-    acc
 }
