@@ -1,6 +1,6 @@
 //! Lowering a netlist to the tape.
 
-use crate::linear::FoldedOp;
+use crate::linear::{Column, Fold, FoldedOp};
 use anacomp_netlist::{ElementId, Ic, Netlist, Part};
 use anacomp_patch::Diagnostic;
 use petgraph::algo::tarjan_scc;
@@ -182,10 +182,14 @@ pub struct Program {
     pub(crate) fast_nl: (Vec<NlStep>, Vec<Entry>),
 }
 
-/// A nonlinear column of the fast paths: its operands' rows as ranges of
-/// the entries.
+/// A column of the fast paths past the inputs: its operands' rows as
+/// ranges of the entries.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) enum NlStep {
+    /// A linear element cut out of its readers' rows ([`Fold::Cut`]).
+    Lin {
+        row: (u32, u32),
+    },
     Mul {
         a: (u32, u32),
         b: (u32, u32),
@@ -521,7 +525,7 @@ impl Program {
             fast_values: None,
             fast_nl: (Vec::new(), Vec::new()),
         };
-        if let Some(f) = prog.fold(true) {
+        if let Some(f) = prog.fold_by(Fold::FAST) {
             prog.set_fast_paths(&f);
         }
         prog.check_indices();
@@ -542,7 +546,16 @@ impl Program {
             entries.extend_from_slice(row);
             (start, entries.len() as u32)
         };
-        for (_, op) in &f.nl {
+        for (_, col) in &f.columns {
+            let op = match col {
+                Column::Lin(row) => {
+                    nl_steps.push(NlStep::Lin {
+                        row: push(row, &mut nl_entries),
+                    });
+                    continue;
+                }
+                Column::Op(j) => &f.nl[*j].1,
+            };
             nl_steps.push(match op {
                 FoldedOp::Mul { a, b, .. } => NlStep::Mul {
                     a: push(a, &mut nl_entries),
@@ -584,7 +597,19 @@ impl Program {
         }
     }
 
-    /// Width of the folded form's inputs [states, 1, noise, nonlinear columns].
+    /// The same program with no fast paths: every evaluation runs the tape,
+    /// so the folded rows (and the paths built on them) can be checked
+    /// against it.
+    pub fn tape_only(&self) -> Program {
+        Program {
+            fast_derivs: None,
+            fast_values: None,
+            fast_nl: (Vec::new(), Vec::new()),
+            ..self.clone()
+        }
+    }
+
+    /// Width of the folded form's inputs [states, 1, noise, columns].
     pub(crate) fn folded_width(&self) -> usize {
         self.states.len() + 1 + self.noises.len() + self.fast_nl.0.len()
     }
@@ -602,6 +627,7 @@ impl Program {
         for (j, step) in self.fast_nl.0.iter().enumerate() {
             let e = &self.fast_nl.1;
             let rows: &[(u32, u32)] = match step {
+                NlStep::Lin { row } => &[*row],
                 NlStep::Mul { a, b } => &[*a, *b],
                 NlStep::Fun { src, start, end } => {
                     assert!(start < end && (*end as usize) <= self.tables.len());

@@ -407,9 +407,9 @@ pub(crate) fn lin(terms: &[crate::compile::Term], v: &[f64]) -> f64 {
     acc
 }
 
-/// The nonlinear columns of the folded form's x, from `base` on: each op
-/// of `steps` at the rows of its operands (ranges of `entries`) over the
-/// columns before it. Shared by the evaluator's fast paths and
+/// The columns of the folded form's x from `base` on: each cut linear
+/// element's row, or each op of `steps` at the rows of its operands (ranges
+/// of `entries`), over the columns before it. Shared by the evaluator's fast paths and
 /// [`crate::FoldedRk4`].
 #[inline(always)]
 pub(crate) fn fill_nl(
@@ -422,6 +422,7 @@ pub(crate) fn fill_nl(
     let row = |r: (u32, u32), x: &[f64]| dot(&entries[r.0 as usize..r.1 as usize], x);
     for (j, step) in steps.iter().enumerate() {
         x[base + j] = match *step {
+            NlStep::Lin { row: r } => row(r, x),
             NlStep::Mul { a, b } => row(a, x) * row(b, x),
             NlStep::Fun { src, start, end } => {
                 interpolate(&tables[start as usize..end as usize], row(src, x))

@@ -1,15 +1,18 @@
-//! RK4 on the folded form of a nonlinear patch: each stage is the
-//! nonlinear columns w of x = [y; 1; u; w] from their operand rows, then
-//! the derivative rows over x, with no tape, no dispatch per element and no
-//! copy of the state. At a step's end the watched amplifiers are rows over
+//! RK4 on the folded form of a patch: each stage is the columns w of
+//! x = [y; 1; u; w] (nonlinear ops and cut linear elements) from their
+//! rows, then the derivative rows over x, with no tape, no dispatch per
+//! element of the rows and no copy of the state. At a step's end the watched amplifiers are rows over
 //! the same x, and the derivatives there are the next step's first stage.
 //!
 //! The run crate's `FoldedStepper` drives it when a fixed-step RK4 patch is
-//! not linear (so has no [`crate::LtiRk4`]) but folds: multipliers and
-//! function generators, no switching elements, rows that do not fill in.
+//! not linear and time-invariant with at most 64 states (so has no
+//! [`crate::LtiRk4`]) but folds: multipliers, function generators and linear
+//! elements, no switching elements. A linear element whose row would fill
+//! in is a column of its own ([`crate::linear::Fold::Cut`]).
 
 use crate::compile::{Entry, NlStep, Program};
 use crate::eval::rows_into;
+use crate::linear::Fold;
 
 /// The folded form laid out for RK4. Buffers are [y (n) | 1, u (wu) | w (k)
 /// | extra amplifier outputs]; the first n + wu + k values are x.
@@ -18,8 +21,8 @@ pub struct FoldedRk4 {
     pub n: usize,
     /// Width of [1, noise…].
     pub wu: usize,
-    /// Slots of the nonlinear columns' ops (multipliers, function
-    /// generators), in buffer order.
+    /// Slots of the columns w in buffer order: multipliers, function
+    /// generators and the linear elements cut out of their readers' rows.
     pub nl: Vec<u32>,
     /// Slots of the amplifiers that are not states or ops and get a row.
     pub extra: Vec<u32>,
@@ -40,8 +43,8 @@ impl Program {
     pub fn folded_rk4(&self) -> Option<FoldedRk4> {
         let (d_ends, d_e) = self.fast_derivs.clone()?;
         self.fast_values.as_ref()?;
-        let f = self.fold(true)?;
-        let nl: Vec<u32> = f.nl.iter().map(|o| o.0).collect();
+        let f = self.fold_by(Fold::FAST)?;
+        let nl: Vec<u32> = f.columns.iter().map(|c| c.0).collect();
         let (extra, mirrors) = self.watched_rows(&f.rows, &nl, &|_| true)?;
         let mut x_ends = Vec::with_capacity(extra.len());
         let mut x_e = Vec::new();
@@ -76,6 +79,12 @@ impl FoldedRk4 {
     /// Length of x = [y; 1; u; w].
     pub fn x_len(&self) -> usize {
         self.n + self.wu + self.nl.len()
+    }
+
+    /// Entries of the rows a step reads: (derivative rows, column rows,
+    /// watched-amplifier rows).
+    pub fn nnz(&self) -> (usize, usize, usize) {
+        (self.d_e.len(), self.nl_e.len(), self.x_e.len())
     }
 
     pub fn buf_len(&self) -> usize {

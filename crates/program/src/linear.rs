@@ -10,6 +10,14 @@
 //! without multipliers or function generators (no w), the same matrices are
 //! the state-space model (A, B, C) that the statistics read: its
 //! [`LinearForm`].
+//!
+//! A chain of summers fills the rows in (each reads the one before, so its
+//! row grows with the chain). For the fast paths the fold therefore cuts
+//! ([`Fold::Cut`]): a linear element whose folded row would be much longer
+//! than its own inputs becomes a column of w too, computed from its inputs'
+//! short rows, and its readers see one entry. Every row then stays about as
+//! long as its element's inputs, and a whole step is a sequence of short
+//! dot products over one buffer in topological order.
 
 use crate::compile::{Entry, Op, Program};
 
@@ -59,13 +67,49 @@ pub(crate) enum FoldedOp {
     },
 }
 
-/// The folded form with its nonlinear columns: x = [states, 1, noise, w].
+/// What the fold makes a column of x, beyond the states, the one and the
+/// noise inputs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Fold {
+    /// Nothing: a multiplier or function generator makes the fold None (the
+    /// linear form, rows over the inputs alone).
+    Linear,
+    /// The multipliers and function generators; every linear element is
+    /// folded into its readers however long its row grows (the matrix
+    /// path's form, whose columns past the inputs are its tail's ops).
+    Nonlinear,
+    /// As `Nonlinear`, and also every linear element whose folded row would
+    /// have more than `factor` entries per input it has: it becomes a column,
+    /// computed from its inputs' rows, and its readers read that one column.
+    Cut { factor: u32 },
+}
+
+impl Fold {
+    /// The rule of the evaluator's fast paths and the folded RK4 (measured
+    /// in docs/performance.md, "Nonlinear patches against their
+    /// hand-compiled floors").
+    pub(crate) const FAST: Fold = Fold::Cut { factor: 2 };
+}
+
+/// A column of w: an op's output, or a linear element that was cut.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum Column {
+    /// The nonlinear op `nl[index]`.
+    Op(usize),
+    /// A cut linear element: its row over the columns before it.
+    Lin(Vec<Entry>),
+}
+
+/// The folded form with its columns: x = [states, 1, noise, w].
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Folded {
     pub n_states: usize,
     pub n_noise: usize,
-    /// Per nonlinear column, in order: (its slot, its op).
+    /// Per nonlinear op, in column order: (its slot, its op).
     pub nl: Vec<(u32, FoldedOp)>,
+    /// Per column of w, in order: (its slot, what computes it). Without cuts
+    /// these are the ops of `nl`, one for one.
+    pub columns: Vec<(u32, Column)>,
     /// Per slot (element order): its row over x.
     pub rows: Vec<Vec<Entry>>,
     /// Per state: its derivative's row over x.
@@ -99,6 +143,7 @@ impl Program {
     /// states).
     pub fn linear_form(&self) -> Option<LinearForm> {
         let f = self.fold(false)?;
+        debug_assert!(f.columns.is_empty());
         Some(LinearForm {
             n_states: f.n_states,
             n_noise: f.n_noise,
@@ -108,10 +153,24 @@ impl Program {
     }
 
     /// The folded form. With `nonlinear`, multipliers and function
-    /// generators become columns of x; without, they make it None. Switching
-    /// elements (held state, events) and nonlinear loops always do. Every
-    /// instruction of the tape decides.
+    /// generators become columns of x; without, they make it None. No linear
+    /// element is cut.
     pub(crate) fn fold(&self, nonlinear: bool) -> Option<Folded> {
+        self.fold_by(if nonlinear {
+            Fold::Nonlinear
+        } else {
+            Fold::Linear
+        })
+    }
+
+    /// The folded form by `rule`. Switching elements (held state, events)
+    /// and nonlinear loops always make it None. Every instruction of the
+    /// tape decides.
+    pub(crate) fn fold_by(&self, rule: Fold) -> Option<Folded> {
+        let nonlinear = match rule {
+            Fold::Linear => false,
+            Fold::Nonlinear | Fold::Cut { .. } => true,
+        };
         if !self.comparators.is_empty() {
             return None;
         }
@@ -137,16 +196,31 @@ impl Program {
             acc
         };
         let mut nl: Vec<(u32, FoldedOp)> = Vec::new();
+        let mut columns: Vec<(u32, Column)> = Vec::new();
         for op in &self.tape {
             match *op {
-                Op::Lin { out, start, end } => rows[out as usize] = combine(&rows, start, end),
+                Op::Lin { out, start, end } => {
+                    let row = combine(&rows, start, end);
+                    let cut = match rule {
+                        Fold::Cut { factor } => row.len() > (factor * (end - start)) as usize,
+                        Fold::Linear | Fold::Nonlinear => false,
+                    };
+                    rows[out as usize] = if cut {
+                        let col = base + columns.len() as u32;
+                        columns.push((out, Column::Lin(row)));
+                        vec![(col, 1.0)]
+                    } else {
+                        row
+                    };
+                }
                 Op::Mul { out, a, b } if nonlinear => {
                     let f = FoldedOp::Mul {
                         a: rows[a as usize].clone(),
                         b: rows[b as usize].clone(),
                         slots: (a, b),
                     };
-                    rows[out as usize] = vec![(base + nl.len() as u32, 1.0)];
+                    rows[out as usize] = vec![(base + columns.len() as u32, 1.0)];
+                    columns.push((out, Column::Op(nl.len())));
                     nl.push((out, f));
                 }
                 Op::Fun {
@@ -161,7 +235,8 @@ impl Program {
                         start,
                         end,
                     };
-                    rows[out as usize] = vec![(base + nl.len() as u32, 1.0)];
+                    rows[out as usize] = vec![(base + columns.len() as u32, 1.0)];
+                    columns.push((out, Column::Op(nl.len())));
                     nl.push((out, f));
                 }
                 Op::Loop { index } => {
@@ -209,6 +284,7 @@ impl Program {
             n_states,
             n_noise,
             nl,
+            columns,
             rows,
             derivs,
         })
