@@ -1,5 +1,6 @@
 //! Lowering a netlist to the tape.
 
+use crate::eval::Rows;
 use crate::linear::{Column, Fold, FoldedOp};
 use anacomp_netlist::{ElementId, Ic, Netlist, Part};
 use anacomp_patch::Diagnostic;
@@ -173,22 +174,38 @@ pub struct Program {
     /// Derivatives as one flat sparse matrix over [states, one, noise], when
     /// the patch is linear and the matrix is no larger than the tape work it
     /// replaces: (row ends, (column, coefficient)).
-    pub(crate) fast_derivs: Option<(Vec<u32>, Vec<Entry>)>,
+    pub(crate) fast_derivs: Option<Rows>,
     /// Every computed slot the same way, for evaluations that need all values:
     /// (slot, row end) and the entries.
     pub(crate) fast_values: Option<(Vec<SlotEnd>, Vec<Entry>)>,
-    /// The nonlinear columns both fast paths read, computed first, in order:
-    /// their ops and the rows of their operands.
-    pub(crate) fast_nl: (Vec<NlStep>, Vec<Entry>),
+    /// The columns both fast paths read, computed first, in order: the
+    /// nonlinear ops with the rows of their operands, and the cut linear
+    /// elements with their rows.
+    pub(crate) fast_nl: Columns,
+}
+
+/// The columns w of the folded form's x, as the fast paths compute them.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub(crate) struct Columns {
+    pub steps: Vec<NlStep>,
+    /// The rows the steps read, as ranges.
+    pub entries: Vec<Entry>,
+    /// Number of columns (a step of cut elements computes several).
+    pub count: usize,
 }
 
 /// A column of the fast paths past the inputs: its operands' rows as
 /// ranges of the entries.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) enum NlStep {
-    /// A linear element cut out of its readers' rows ([`Fold::Cut`]).
+    /// `count` consecutive columns, linear elements cut out of their
+    /// readers' rows ([`Fold::Cut`]), each a row of `len` entries; the rows
+    /// are packed from `start`.
     Lin {
-        row: (u32, u32),
+        len: u32,
+        count: u32,
+        start: u32,
+        chain: Chain,
     },
     Mul {
         a: (u32, u32),
@@ -199,6 +216,16 @@ pub(crate) enum NlStep {
         start: u32,
         end: u32,
     },
+}
+
+/// Whether each row of a run of cut elements reads the column just before
+/// its own, as its last entry (a chain of summers, each reading the one
+/// before): the kernel then carries that value in a register, where a load
+/// would wait on the store just made.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Chain {
+    Memory,
+    Previous,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -523,9 +550,9 @@ impl Program {
             scratch_len,
             fast_derivs: None,
             fast_values: None,
-            fast_nl: (Vec::new(), Vec::new()),
+            fast_nl: Columns::default(),
         };
-        if let Some(f) = prog.fold_by(Fold::FAST) {
+        if let Some(f) = prog.fold_by(Fold::fast()) {
             prog.set_fast_paths(&f);
         }
         prog.check_indices();
@@ -546,12 +573,28 @@ impl Program {
             entries.extend_from_slice(row);
             (start, entries.len() as u32)
         };
-        for (_, col) in &f.columns {
+        let base = (self.states.len() + 1 + self.noises.len()) as u32;
+        for (c, (_, col)) in f.columns.iter().enumerate() {
             let op = match col {
                 Column::Lin(row) => {
-                    nl_steps.push(NlStep::Lin {
-                        row: push(row, &mut nl_entries),
-                    });
+                    let own = base + c as u32;
+                    let link = match row.last() {
+                        Some(&(last, _)) if last + 1 == own => Chain::Previous,
+                        _ => Chain::Memory,
+                    };
+                    // Consecutive cut elements of one kind and length are one step.
+                    let start = push(row, &mut nl_entries).0;
+                    match nl_steps.last_mut() {
+                        Some(NlStep::Lin {
+                            len, count, chain, ..
+                        }) if *len as usize == row.len() && *chain == link => *count += 1,
+                        _ => nl_steps.push(NlStep::Lin {
+                            len: row.len() as u32,
+                            count: 1,
+                            start,
+                            chain: link,
+                        }),
+                    }
                     continue;
                 }
                 Column::Op(j) => &f.nl[*j].1,
@@ -573,13 +616,8 @@ impl Program {
         let nnz_nl = nl_entries.len();
         let nnz: usize = f.derivs.iter().map(|r| r.len()).sum();
         if nnz + nnz_nl <= work {
-            let mut ends = Vec::with_capacity(f.derivs.len());
-            let mut entries = Vec::with_capacity(nnz);
-            for r in &f.derivs {
-                entries.extend_from_slice(r);
-                ends.push(entries.len() as u32);
-            }
-            self.fast_derivs = Some((ends, entries));
+            let rows: Vec<&[Entry]> = f.derivs.iter().map(|r| r.as_slice()).collect();
+            self.fast_derivs = Some(Rows::by_length(&rows));
         }
         let computed = self.evaluation_order();
         let nnz_v: usize = computed.iter().map(|&s| f.rows[s as usize].len()).sum();
@@ -593,7 +631,11 @@ impl Program {
             self.fast_values = Some((ends, entries));
         }
         if self.fast_derivs.is_some() || self.fast_values.is_some() {
-            self.fast_nl = (nl_steps, nl_entries);
+            self.fast_nl = Columns {
+                steps: nl_steps,
+                entries: nl_entries,
+                count: f.columns.len(),
+            };
         }
     }
 
@@ -604,14 +646,14 @@ impl Program {
         Program {
             fast_derivs: None,
             fast_values: None,
-            fast_nl: (Vec::new(), Vec::new()),
+            fast_nl: Columns::default(),
             ..self.clone()
         }
     }
 
     /// Width of the folded form's inputs [states, 1, noise, columns].
     pub(crate) fn folded_width(&self) -> usize {
-        self.states.len() + 1 + self.noises.len() + self.fast_nl.0.len()
+        self.states.len() + 1 + self.noises.len() + self.fast_nl.count
     }
 
     /// The invariant the evaluator's unchecked indexing relies on: every
@@ -623,31 +665,49 @@ impl Program {
         );
         let width = self.folded_width();
         let base = self.states.len() + 1 + self.noises.len();
-        // A nonlinear column reads only the columns before it.
-        for (j, step) in self.fast_nl.0.iter().enumerate() {
-            let e = &self.fast_nl.1;
-            let rows: &[(u32, u32)] = match step {
-                NlStep::Lin { row } => &[*row],
-                NlStep::Mul { a, b } => &[*a, *b],
-                NlStep::Fun { src, start, end } => {
-                    assert!(start < end && (*end as usize) <= self.tables.len());
-                    &[*src]
+        // A column reads only the columns before it.
+        let e = &self.fast_nl.entries;
+        let reads_before = |r: (u32, u32), col: usize| {
+            e[r.0 as usize..r.1 as usize]
+                .iter()
+                .all(|&(c, _)| (c as usize) < col)
+        };
+        let mut col = base;
+        for step in &self.fast_nl.steps {
+            match *step {
+                NlStep::Lin {
+                    len,
+                    count,
+                    start,
+                    chain,
+                } => {
+                    for r in 0..count {
+                        let s = start + r * len;
+                        assert!(reads_before((s, s + len), col), "a column reads ahead");
+                        match chain {
+                            Chain::Memory => {}
+                            Chain::Previous => assert!(
+                                len > 0 && e[(s + len - 1) as usize].0 as usize + 1 == col,
+                                "a chained row's last entry is the column before it"
+                            ),
+                        }
+                        col += 1;
+                    }
                 }
-            };
-            for &(s, t) in rows {
-                assert!(
-                    e[s as usize..t as usize]
-                        .iter()
-                        .all(|&(c, _)| (c as usize) < base + j),
-                    "nonlinear column reads ahead"
-                );
+                NlStep::Mul { a, b } => {
+                    assert!(reads_before(a, col) && reads_before(b, col), "a column reads ahead");
+                    col += 1;
+                }
+                NlStep::Fun { src, start, end } => {
+                    assert!(start < end && (end as usize) <= self.tables.len());
+                    assert!(reads_before(src, col), "a column reads ahead");
+                    col += 1;
+                }
             }
         }
-        if let Some((_, e)) = &self.fast_derivs {
-            assert!(
-                e.iter().all(|&(c, _)| (c as usize) < width),
-                "folded column out of range"
-            );
+        assert_eq!(col, width, "the steps compute every column");
+        if let Some(rows) = &self.fast_derivs {
+            assert!(rows.width() <= width, "folded column out of range");
         }
         if let Some((ends, e)) = &self.fast_values {
             assert!(
@@ -790,7 +850,8 @@ mod fast_path_tests {
             ("crates/run/benches/patches/lorenz.yaml", 2),
         ] {
             let p = compiled(rel);
-            assert_eq!(p.fast_nl.0.len(), muls, "{rel}");
+            assert_eq!(p.fast_nl.steps.len(), muls, "{rel}");
+            assert_eq!(p.fast_nl.count, muls, "{rel}");
             assert!(p.fast_derivs.is_some(), "{rel}: derivatives folded");
             assert!(p.fast_values.is_some(), "{rel}: values folded");
             let (ends, e) = p.fast_values.as_ref().unwrap();
@@ -799,8 +860,8 @@ mod fast_path_tests {
                 p.terms.len(),
                 e.len(),
                 ends.len(),
-                p.fast_derivs.as_ref().unwrap().1.len(),
-                p.fast_nl.1.len()
+                p.fast_derivs.as_ref().unwrap().nnz(),
+                p.fast_nl.entries.len()
             );
         }
     }

@@ -2,7 +2,7 @@
 
 use anacomp_netlist::Mode;
 
-use crate::compile::{LoopBlock, NlStep, Op, Program, StateIc, StateKind};
+use crate::compile::{Chain, Columns, LoopBlock, NlStep, Op, Program, StateIc, StateKind};
 use crate::noise::gaussian;
 
 /// The mutable side of a program: one value per slot and loop scratch.
@@ -267,7 +267,7 @@ impl Program {
         y: &[f64],
         dy: &mut [f64],
     ) -> Result<(), EvalError> {
-        let Some((ends, entries)) = &self.fast_derivs else {
+        let Some(rows) = &self.fast_derivs else {
             return self.rhs(ws, mode, y, dy);
         };
         if mode != Mode::Op {
@@ -275,7 +275,7 @@ impl Program {
             return Ok(());
         }
         self.gather_inputs(ws, y);
-        rows_into(ends, entries, &ws.inputs, dy);
+        rows.apply(&ws.inputs, dy);
         Ok(())
     }
 
@@ -306,8 +306,7 @@ impl Program {
         for (j, &(s, _, _)) in self.noises.iter().enumerate() {
             x[n + 1 + j] = ws.values[s as usize];
         }
-        let (steps, e) = &self.fast_nl;
-        fill_nl(steps, e, &self.tables, n + 1 + self.noises.len(), x);
+        fill_nl(&self.fast_nl, &self.tables, n + 1 + self.noises.len(), x);
     }
 
     /// The right-hand side in one call: eval then derivs.
@@ -412,34 +411,189 @@ pub(crate) fn lin(terms: &[crate::compile::Term], v: &[f64]) -> f64 {
 /// of `entries`), over the columns before it. Shared by the evaluator's fast paths and
 /// [`crate::FoldedRk4`].
 #[inline(always)]
-pub(crate) fn fill_nl(
-    steps: &[NlStep],
-    entries: &[(u32, f64)],
-    tables: &[(f64, f64)],
-    base: usize,
-    x: &mut [f64],
-) {
+pub(crate) fn fill_nl(cols: &Columns, tables: &[(f64, f64)], base: usize, x: &mut [f64]) {
+    assert!(x.len() >= base + cols.count);
+    let entries = &cols.entries[..];
     let row = |r: (u32, u32), x: &[f64]| dot(&entries[r.0 as usize..r.1 as usize], x);
-    for (j, step) in steps.iter().enumerate() {
-        x[base + j] = match *step {
-            NlStep::Lin { row: r } => row(r, x),
-            NlStep::Mul { a, b } => row(a, x) * row(b, x),
-            NlStep::Fun { src, start, end } => {
-                interpolate(&tables[start as usize..end as usize], row(src, x))
+    let mut j = base;
+    for step in &cols.steps {
+        match *step {
+            NlStep::Lin {
+                len,
+                count,
+                start,
+                chain,
+            } => {
+                let (len, count, start) = (len as usize, count as usize, start as usize);
+                let e = &entries[start..start + len * count];
+                // Each row reads only the columns before its own
+                // (`Program::check_indices`), so the run is computed in order.
+                macro_rules! fixed {
+                    ($l:literal) => {
+                        match chain {
+                            Chain::Memory => {
+                                for r in e.chunks_exact($l) {
+                                    let r: &[(u32, f64); $l] = r.try_into().unwrap();
+                                    x[j] = dot_fixed(r, x);
+                                    j += 1;
+                                }
+                            }
+                            // The last entry is x[j − 1], just computed: the
+                            // same sum, its last term from a register.
+                            Chain::Previous => {
+                                let mut prev = x[j - 1];
+                                for r in e.chunks_exact($l) {
+                                    let r: &[(u32, f64); $l] = r.try_into().unwrap();
+                                    let (head, last) = r.split_at($l - 1);
+                                    let mut acc = 0.0;
+                                    for &(c, coef) in head {
+                                        // SAFETY: as in `dot_fixed`.
+                                        acc += coef * unsafe { *x.get_unchecked(c as usize) };
+                                    }
+                                    acc += last[0].1 * prev;
+                                    x[j] = acc;
+                                    prev = acc;
+                                    j += 1;
+                                }
+                            }
+                        }
+                    };
+                }
+                match len {
+                    1 => fixed!(1),
+                    2 => fixed!(2),
+                    3 => fixed!(3),
+                    4 => fixed!(4),
+                    5 => fixed!(5),
+                    6 => fixed!(6),
+                    7 => fixed!(7),
+                    8 => fixed!(8),
+                    // Empty rows (a summer of nothing) and long ones.
+                    _ => {
+                        for r in 0..count {
+                            x[j] = dot(&e[r * len..(r + 1) * len], x);
+                            j += 1;
+                        }
+                    }
+                }
             }
-        };
+            NlStep::Mul { a, b } => {
+                x[j] = row(a, x) * row(b, x);
+                j += 1;
+            }
+            NlStep::Fun { src, start, end } => {
+                x[j] = interpolate(&tables[start as usize..end as usize], row(src, x));
+                j += 1;
+            }
+        }
     }
 }
 
-/// out[r] = row r · x, the rows packed one after another in `e` with their
-/// ends in `ends`.
-#[inline(always)]
-pub(crate) fn rows_into(ends: &[u32], e: &[(u32, f64)], x: &[f64], out: &mut [f64]) {
-    let mut start = 0usize;
-    for (o, &end) in out.iter_mut().zip(ends) {
-        *o = dot(&e[start..end as usize], x);
-        start = end as usize;
+/// Sparse rows grouped by their length, each with the place its value goes:
+/// a run of rows of one length is one loop of a kernel of that fixed length,
+/// with no branch per entry and one predictable branch per row (a row loop
+/// of varying length mispredicts its exit at nearly every row).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub(crate) struct Rows {
+    /// (row length, number of rows) per run, in order.
+    runs: Vec<(u32, u32)>,
+    /// Per row, in run order: the index of its value in the output.
+    targets: Vec<u32>,
+    entries: Vec<(u32, f64)>,
+    /// One more than the largest column and the largest target.
+    width: usize,
+    n_out: usize,
+}
+
+impl Rows {
+    /// `rows[r]` to `out[r]`, grouped by length (the sums are the same; only
+    /// the order in which the rows are computed changes).
+    pub(crate) fn by_length(rows: &[&[(u32, f64)]]) -> Rows {
+        let mut order: Vec<usize> = (0..rows.len()).collect();
+        order.sort_by_key(|&r| rows[r].len());
+        let mut out = Rows {
+            n_out: rows.len(),
+            ..Rows::default()
+        };
+        for r in order {
+            let row = rows[r];
+            match out.runs.last_mut() {
+                Some((len, count)) if *len as usize == row.len() => *count += 1,
+                _ => out.runs.push((row.len() as u32, 1)),
+            }
+            out.targets.push(r as u32);
+            out.entries.extend_from_slice(row);
+        }
+        out.width = out.entries.iter().map(|e| e.0 as usize + 1).max().unwrap_or(0);
+        out
     }
+
+    /// Number of entries.
+    pub(crate) fn nnz(&self) -> usize {
+        self.entries.len()
+    }
+
+    /// The largest column read plus one.
+    pub(crate) fn width(&self) -> usize {
+        self.width
+    }
+
+    /// out[target] = row · x for every row.
+    #[inline(always)]
+    pub(crate) fn apply(&self, x: &[f64], out: &mut [f64]) {
+        assert!(x.len() >= self.width && out.len() >= self.n_out);
+        let (mut e0, mut t0) = (0usize, 0usize);
+        for &(len, count) in &self.runs {
+            let (len, count) = (len as usize, count as usize);
+            let e = &self.entries[e0..e0 + len * count];
+            let t = &self.targets[t0..t0 + count];
+            // SAFETY (each arm): every target is below `n_out` and every
+            // column below `width` (by construction), both asserted above.
+            macro_rules! fixed {
+                ($l:literal) => {
+                    for (row, &t) in e.chunks_exact($l).zip(t) {
+                        let row: &[(u32, f64); $l] = row.try_into().unwrap();
+                        unsafe { *out.get_unchecked_mut(t as usize) = dot_fixed(row, x) }
+                    }
+                };
+            }
+            match len {
+                0 => {
+                    for &t in t {
+                        out[t as usize] = 0.0;
+                    }
+                }
+                1 => fixed!(1),
+                2 => fixed!(2),
+                3 => fixed!(3),
+                4 => fixed!(4),
+                5 => fixed!(5),
+                6 => fixed!(6),
+                7 => fixed!(7),
+                8 => fixed!(8),
+                _ => {
+                    for (row, &t) in e.chunks_exact(len).zip(t) {
+                        unsafe { *out.get_unchecked_mut(t as usize) = dot(row, x) }
+                    }
+                }
+            }
+            e0 += len * count;
+            t0 += count;
+        }
+    }
+}
+
+/// [`dot`] for a row of a length known at compile time: the same sum in
+/// the same order, unrolled.
+#[inline(always)]
+fn dot_fixed<const L: usize>(row: &[(u32, f64); L], x: &[f64]) -> f64 {
+    let mut acc = 0.0;
+    for &(c, coef) in row {
+        // SAFETY: the callers' rows read only columns below `x.len()`
+        // (asserted by `Rows::apply` and `Program::check_indices`).
+        acc += coef * unsafe { *x.get_unchecked(c as usize) };
+    }
+    acc
 }
 
 /// Σ coef·x[col] over sparse entries, for the folded form.

@@ -10,8 +10,8 @@
 //! elements, no switching elements. A linear element whose row would fill
 //! in is a column of its own ([`crate::linear::Fold::Cut`]).
 
-use crate::compile::{Entry, NlStep, Program};
-use crate::eval::rows_into;
+use crate::compile::{Columns, Program};
+use crate::eval::Rows;
 use crate::linear::Fold;
 
 /// The folded form laid out for RK4. Buffers are [y (n) | 1, u (wu) | w (k)
@@ -28,12 +28,9 @@ pub struct FoldedRk4 {
     pub extra: Vec<u32>,
     /// (inverter, source): amplifiers read from their source's place, negated.
     pub mirrors: Vec<(u32, u32)>,
-    steps: Vec<NlStep>,
-    nl_e: Vec<Entry>,
-    d_ends: Vec<u32>,
-    d_e: Vec<Entry>,
-    x_ends: Vec<u32>,
-    x_e: Vec<Entry>,
+    columns: Columns,
+    derivs: Rows,
+    outputs: Rows,
     tables: Vec<(f64, f64)>,
 }
 
@@ -41,21 +38,16 @@ impl Program {
     /// The folded RK4 of a patch whose rows fold (both fast paths set) and
     /// that has no switching elements; None otherwise.
     pub fn folded_rk4(&self) -> Option<FoldedRk4> {
-        let (d_ends, d_e) = self.fast_derivs.clone()?;
+        let derivs = self.fast_derivs.clone()?;
         self.fast_values.as_ref()?;
-        let f = self.fold_by(Fold::FAST)?;
+        let f = self.fold_by(Fold::fast())?;
         let nl: Vec<u32> = f.columns.iter().map(|c| c.0).collect();
         let (extra, mirrors) = self.watched_rows(&f.rows, &nl, &|_| true)?;
-        let mut x_ends = Vec::with_capacity(extra.len());
-        let mut x_e = Vec::new();
-        for &s in &extra {
-            x_e.extend_from_slice(&f.rows[s as usize]);
-            x_ends.push(x_e.len() as u32);
-        }
-        let (steps, nl_e) = self.fast_nl.clone();
+        let rows: Vec<&[(u32, f64)]> = extra.iter().map(|&s| f.rows[s as usize].as_slice()).collect();
+        let outputs = Rows::by_length(&rows);
         let width = self.folded_width();
         assert!(
-            x_e.iter().all(|&(c, _)| (c as usize) < width),
+            outputs.width() <= width && derivs.width() <= width && nl.len() == self.fast_nl.count,
             "row column out of range"
         );
         Some(FoldedRk4 {
@@ -64,12 +56,9 @@ impl Program {
             nl,
             extra,
             mirrors,
-            steps,
-            nl_e,
-            d_ends,
-            d_e,
-            x_ends,
-            x_e,
+            columns: self.fast_nl.clone(),
+            derivs,
+            outputs,
             tables: self.tables.clone(),
         })
     }
@@ -84,7 +73,11 @@ impl FoldedRk4 {
     /// Entries of the rows a step reads: (derivative rows, column rows,
     /// watched-amplifier rows).
     pub fn nnz(&self) -> (usize, usize, usize) {
-        (self.d_e.len(), self.nl_e.len(), self.x_e.len())
+        (
+            self.derivs.nnz(),
+            self.columns.entries.len(),
+            self.outputs.nnz(),
+        )
     }
 
     pub fn buf_len(&self) -> usize {
@@ -104,24 +97,24 @@ impl FoldedRk4 {
     }
 
     /// The nonlinear columns of `x` from its [y; 1; u] part.
-    #[inline(always)]
+    #[inline(never)]
     pub fn fill_nl(&self, x: &mut [f64]) {
         assert!(x.len() >= self.x_len());
-        crate::eval::fill_nl(&self.steps, &self.nl_e, &self.tables, self.nl_at(), x);
+        crate::eval::fill_nl(&self.columns, &self.tables, self.nl_at(), x);
     }
 
     /// dy = F x.
-    #[inline(always)]
+    #[inline(never)]
     pub fn derivs(&self, x: &[f64], dy: &mut [f64]) {
         assert!(x.len() >= self.x_len());
-        rows_into(&self.d_ends, &self.d_e, x, dy);
+        self.derivs.apply(x, dy);
     }
 
     /// The extra amplifiers' outputs of buffer `b` from its x.
-    #[inline(always)]
+    #[inline(never)]
     pub fn outputs(&self, b: &mut [f64]) {
         assert!(b.len() >= self.x_len());
         let (x, out) = b.split_at_mut(self.x_len());
-        rows_into(&self.x_ends, &self.x_e, x, out);
+        self.outputs.apply(x, out);
     }
 }

@@ -92,32 +92,38 @@ impl<'p> Stepper<Machine<'p>> for FoldedStepper {
         let (from, to) = if self.cur == 0 { (b0, b1) } else { (b1, b0) };
         let [d0, d1] = &mut self.dys;
         let (k1, dy_to) = if self.cur == 0 { (d0, d1) } else { (d1, d0) };
-        let x = &mut self.x;
+        let x = &mut self.x[..];
+        let (k1, k2, k3, k4) = (
+            &k1[..n],
+            &mut self.k2[..n],
+            &mut self.k3[..n],
+            &mut self.k4[..n],
+        );
         let y = &from[..n];
         // The inputs [1, u] of the step, into the stage and the new buffer.
         let (u0, u1) = (f.u_at(), f.u_at() + f.wu);
         x[u0..u1].copy_from_slice(&from[u0..u1]);
         to[u0..u1].copy_from_slice(&from[u0..u1]);
-        // The same arithmetic as the stage-wise RK4 (anacomp_ode::Rk4).
+        // The same arithmetic as the stage-wise RK4 (anacomp_ode::Rk4), on
+        // local slices so that the loops vectorise.
+        let stage = |x: &mut [f64], c: f64, k: &[f64]| {
+            for ((xi, &yi), &ki) in x[..n].iter_mut().zip(y).zip(k) {
+                *xi = yi + c * ki;
+            }
+        };
         let half = 0.5 * h;
-        for i in 0..n {
-            x[i] = y[i] + half * k1[i];
-        }
+        stage(x, half, k1);
         f.fill_nl(x);
-        f.derivs(x, &mut self.k2);
-        for i in 0..n {
-            x[i] = y[i] + half * self.k2[i];
-        }
+        f.derivs(x, k2);
+        stage(x, half, k2);
         f.fill_nl(x);
-        f.derivs(x, &mut self.k3);
-        for i in 0..n {
-            x[i] = y[i] + h * self.k3[i];
-        }
+        f.derivs(x, k3);
+        stage(x, h, k3);
         f.fill_nl(x);
-        f.derivs(x, &mut self.k4);
+        f.derivs(x, k4);
         let sixth = h / 6.0;
-        for i in 0..n {
-            to[i] = y[i] + sixth * (k1[i] + 2.0 * (self.k2[i] + self.k3[i]) + self.k4[i]);
+        for (i, t) in to[..n].iter_mut().enumerate() {
+            *t = y[i] + sixth * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
         }
         f.fill_nl(to);
         f.outputs(to);

@@ -235,12 +235,18 @@ pub(crate) fn buffer_layout(
             at[s as usize] = start + j;
         }
     }
+    // The mirror of each slot, by slot: a search of the list per amplifier
+    // would be quadratic in the patch's size.
+    let mut mirror_of = vec![None; prog.n_slots() + 1];
+    for &(m, src) in mirrors {
+        mirror_of[m as usize] = Some(src);
+    }
     let slots = prog.amplifier_slots();
     let mut sign = vec![1.0; slots.len()];
     let mut pos = Vec::with_capacity(slots.len());
     for (i, &s) in slots.iter().enumerate() {
-        match mirrors.iter().find(|m| m.0 == s) {
-            Some(&(_, src)) => {
+        match mirror_of[s as usize] {
+            Some(src) => {
                 pos.push(at[src as usize]);
                 sign[i] = -1.0;
             }
