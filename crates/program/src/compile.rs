@@ -552,7 +552,7 @@ impl Program {
             fast_values: None,
             fast_nl: Columns::default(),
         };
-        if let Some(f) = prog.fold_by(Fold::fast()) {
+        if let Some(f) = prog.fold_by(Fold::FAST) {
             prog.set_fast_paths(&f);
         }
         prog.check_indices();
@@ -831,6 +831,9 @@ mod fast_path_tests {
     use super::*;
     use anacomp_netlist::{validate, ValidateOptions};
 
+    /// Figure 16's summers cut out of their readers' rows by `Fold::FAST`.
+    const CUT_FIG16: usize = 8;
+
     fn compiled(rel: &str) -> Program {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("../..")
@@ -841,17 +844,24 @@ mod fast_path_tests {
     }
 
     /// The nonlinear bench patches take both folded paths, with their
-    /// multipliers as columns: the tape is left for what cannot be folded.
+    /// multipliers as columns (and, in Figure 16, the summers whose rows
+    /// would fill in): the tape is left for what cannot be folded.
     #[test]
     fn multipliers_are_folded_columns() {
-        for (rel, muls) in [
-            ("patchboards/er1193-fig16.yaml", 2),
-            ("crates/run/benches/patches/van-der-pol.yaml", 2),
-            ("crates/run/benches/patches/lorenz.yaml", 2),
+        for (rel, muls, cut) in [
+            ("patchboards/er1193-fig16.yaml", 2, CUT_FIG16),
+            ("crates/run/benches/patches/van-der-pol.yaml", 2, 0),
+            ("crates/run/benches/patches/lorenz.yaml", 2, 0),
         ] {
             let p = compiled(rel);
-            assert_eq!(p.fast_nl.steps.len(), muls, "{rel}");
-            assert_eq!(p.fast_nl.count, muls, "{rel}");
+            let ops = p
+                .fast_nl
+                .steps
+                .iter()
+                .filter(|s| matches!(s, NlStep::Mul { .. } | NlStep::Fun { .. }))
+                .count();
+            assert_eq!(ops, muls, "{rel}");
+            assert_eq!(p.fast_nl.count, muls + cut, "{rel}");
             assert!(p.fast_derivs.is_some(), "{rel}: derivatives folded");
             assert!(p.fast_values.is_some(), "{rel}: values folded");
             let (ends, e) = p.fast_values.as_ref().unwrap();

@@ -40,7 +40,7 @@ impl Program {
     pub fn folded_rk4(&self) -> Option<FoldedRk4> {
         let derivs = self.fast_derivs.clone()?;
         self.fast_values.as_ref()?;
-        let f = self.fold_by(Fold::fast())?;
+        let f = self.fold_by(Fold::FAST)?;
         let nl: Vec<u32> = f.columns.iter().map(|c| c.0).collect();
         let (extra, mirrors) = self.watched_rows(&f.rows, &nl, &|_| true)?;
         let rows: Vec<&[(u32, f64)]> = extra.iter().map(|&s| f.rows[s as usize].as_slice()).collect();
@@ -97,21 +97,21 @@ impl FoldedRk4 {
     }
 
     /// The nonlinear columns of `x` from its [y; 1; u] part.
-    #[inline(never)]
+    #[inline(always)]
     pub fn fill_nl(&self, x: &mut [f64]) {
         assert!(x.len() >= self.x_len());
         crate::eval::fill_nl(&self.columns, &self.tables, self.nl_at(), x);
     }
 
     /// dy = F x.
-    #[inline(never)]
+    #[inline(always)]
     pub fn derivs(&self, x: &[f64], dy: &mut [f64]) {
         assert!(x.len() >= self.x_len());
         self.derivs.apply(x, dy);
     }
 
     /// The extra amplifiers' outputs of buffer `b` from its x.
-    #[inline(never)]
+    #[inline(always)]
     pub fn outputs(&self, b: &mut [f64]) {
         assert!(b.len() >= self.x_len());
         let (x, out) = b.split_at_mut(self.x_len());

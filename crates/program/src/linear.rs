@@ -89,13 +89,7 @@ impl Fold {
     /// in docs/performance.md, "Nonlinear patches against their
     /// hand-compiled floors").
     pub(crate) const FAST: Fold = Fold::Cut { factor: 2 };
-    pub(crate) fn fast() -> Fold {
-        match std::env::var("XCUT").ok().and_then(|v| v.parse().ok()) {
-            Some(0) => Fold::Nonlinear,
-            Some(f) => Fold::Cut { factor: f },
-            None => Fold::FAST,
-        }
-    }
+
 }
 
 /// A column of w: an op's output, or a linear element that was cut.

@@ -67,9 +67,6 @@ fn scaling(c: &mut Criterion) {
     for blocks in [6usize, 60, 625, 1250] {
         let (net, prog) = compiled(blocks);
         let n = net.elements.len();
-        if let Some(f) = prog.folded_rk4() {
-            eprintln!("DEBUG {n}: states {} cols {} extra {} mirrors {} nnz {:?}", f.n, f.nl.len(), f.extra.len(), f.mirrors.len(), f.nnz());
-        }
         // Element evaluations: 4 stages × 1000 steps × computed elements.
         g.throughput(Throughput::Elements((4 * 1000 * n) as u64));
         let o = RunOptions {

@@ -170,6 +170,20 @@ impl Watch {
             }
             return latched;
         }
+        // Where many outputs pass their peaks at once (a large patch
+        // starting from rest), one pass over every watched amplifier with no
+        // branch per output costs less than a branch per position that
+        // mispredicts; where a few do, visiting only those is cheaper.
+        if self.pos.len() >= DENSE_MIN {
+            let grown = now
+                .iter()
+                .zip(&self.zpeak)
+                .map(|(x, p)| past(*x, *p) as usize)
+                .sum::<usize>();
+            if 4 * grown >= self.pos.len() {
+                return self.update_all(prev, now, t0, t);
+            }
+        }
         for j in 0..now.len() {
             let (x, p) = (now[j], self.zpeak[j]);
             if !past(x, p) {
@@ -182,6 +196,53 @@ impl Watch {
                 least = least.min(self.peak[i]);
             }
             self.zpeak[j] = least;
+        }
+        latched
+    }
+
+    /// [`Watch::update`] for every watched amplifier, grown or not: the same
+    /// bookkeeping (an amplifier within its peak changes nothing), a new
+    /// peak taken by selects, and the full bookkeeping only past the
+    /// overload limit or for a value that is not finite. The positions'
+    /// least peaks are then rebuilt.
+    fn update_all(&mut self, prev: &[f64], now: &[f64], t0: f64, t: f64) -> bool {
+        let mut latched = false;
+        let limit = (self.threshold * (1.0 + 1e-9)).min(f64::MAX);
+        let n = self.pos.len();
+        assert!(
+            self.sign.len() == n
+                && self.peak.len() == n
+                && self.peak_value.len() == n
+                && self.peak_time.len() == n
+                && prev.len() == now.len()
+                && self.zpeak.len() == now.len()
+        );
+        for i in 0..n {
+            let p = self.pos[i];
+            assert!(p < now.len());
+            let x = self.sign[i] * now[p];
+            let a = x.abs();
+            #[allow(clippy::neg_cmp_op_on_partial_ord)]
+            if !(a <= limit) {
+                let before = self.sign[i] * prev[p];
+                self.observe_one(i, x, before, t0, t, false, &mut latched);
+                continue;
+            }
+            // g is 1 where the output passes its peak, else 0; every value
+            // here is finite, so p·(1 − g) + q·g is exactly p or q. (A
+            // select is compiled back into a branch, which mispredicts:
+            // whether an output passes its peak is as good as random.)
+            let g = (a > self.peak[i]) as u8 as f64;
+            let k = 1.0 - g;
+            self.peak[i] = self.peak[i] * k + a * g;
+            self.peak_value[i] = self.peak_value[i] * k + x * g;
+            self.peak_time[i] = self.peak_time[i] * k + t * g;
+        }
+        for &p in &self.pos {
+            self.zpeak[p] = f64::MAX;
+        }
+        for (&p, &pk) in self.pos.iter().zip(&self.peak) {
+            self.zpeak[p] = self.zpeak[p].min(pk);
         }
         latched
     }
@@ -267,6 +328,10 @@ impl Watch {
         (self.latched[i].expect("latched"), self.slots[i])
     }
 }
+
+/// The fewest watched amplifiers for which [`Watch::update`] considers one
+/// pass over all of them.
+const DENSE_MIN: usize = 256;
 
 /// True unless |x| ≤ p, so NaN (which fails every comparison) counts too.
 #[inline(always)]
