@@ -806,3 +806,81 @@ fn the_folded_rows_equal_the_four_stages_on_a_nonlinear_patch() {
         }
     }
 }
+
+/// `blocks` copies of the growing oscillator of the matrix-path test, each
+/// coupled to the one before through a chain of summers (C reads the C
+/// before it through a pot, so its folded row would grow with the chain),
+/// with a summer and two inverters per block and the same modes, noise
+/// clock and segments that are not whole steps.
+fn summer_chain(blocks: usize) -> String {
+    let mut s = String::from("elements:\n  - {id: W, kind: noise, intensity: 0.01, seed: 5}\n");
+    for b in 0..blocks {
+        let prev = if b == 0 {
+            "W".to_string()
+        } else {
+            format!("C{}", b - 1)
+        };
+        s.push_str(&format!(
+            "  - {{id: A{b}, kind: integrator, ic: 0.2, inputs: [{{from: B{b}}}, {{from: W}}]}}\n\
+             \x20 - {{id: PG{b}, kind: pot, setting: 0.15, input: A{b}}}\n\
+             \x20 - {{id: PC{b}, kind: pot, setting: 0.05, input: {prev}}}\n\
+             \x20 - {{id: B{b}, kind: integrator, inputs: [{{from: C{b}, gain: 4}}]}}\n\
+             \x20 - {{id: C{b}, kind: summer, inputs: [{{from: A{b}}}, {{from: PG{b}}}, {{from: PC{b}}}]}}\n\
+             \x20 - {{id: S{b}, kind: summer, inputs: [{{from: A{b}}}, {{from: B{b}}}]}}\n\
+             \x20 - {{id: NS{b}, kind: inverter, inputs: [{{from: S{b}}}]}}\n\
+             \x20 - {{id: NA{b}, kind: inverter, inputs: [{{from: A{b}}}]}}\n"
+        ));
+    }
+    s.push_str("run:\n  noise_clock: 0.025\n  modes: [{mode: ic, duration: 0.5}, {mode: op, duration: 1.234}, {mode: hold, duration: 0.3}, {mode: op, duration: 5.0055}]\n");
+    s
+}
+
+#[test]
+fn a_long_summer_chain_is_cut_into_columns_and_equals_the_tape() {
+    // 80 blocks: 160 states (too many for the matrix path), a chain of 80
+    // summers whose rows would fill in, 480 amplifiers (enough for the
+    // watch's one-pass bookkeeping). The cut rows must report the same run
+    // as the stage-wise stepper on the tape alone, through IC, OP, HOLD and
+    // OP segments that are not whole steps, an off-grid noise clock, samples
+    // on and off the step grid, overload latches and the halt.
+    let (net, prog) = build(&summer_chain(80));
+    let tape = prog.tape_only();
+    assert!(prog.lti_rk4(0.01).is_none() && tape.folded_rk4().is_none());
+    let f = prog.folded_rk4().expect("the cut rows fold");
+    assert!(
+        f.nl.len() >= 20 && f.nl.iter().all(|&s| prog.name(s).starts_with(['C', 'P'])),
+        "the chain is cut: {} columns",
+        f.nl.len()
+    );
+    // Every row stays short: a few entries per input, not one per block.
+    let (d, c, x) = f.nnz();
+    assert!(d <= 6 * f.n && c <= 6 * f.nl.len() && x <= 6 * f.extra.len(), "{:?}", f.nnz());
+    assert!(prog.amplifier_slots().len() >= 256);
+    let names: Vec<String> = [0, 1, 39, 79]
+        .iter()
+        .flat_map(|b| ["A", "B", "C", "PC", "S", "NS", "NA"].map(|k| format!("{k}{b}")))
+        .chain(["W".to_string()])
+        .collect();
+    let names: Vec<&str> = names.iter().map(|s| s.as_str()).collect();
+    for halt in [false, true] {
+        for sample in [0.05, 0.037] {
+            let opts = RunOptions {
+                solver: Some(Solver::rk4(0.01).unwrap()),
+                sample: Some(sample),
+                halt_on_overload: halt,
+                record: Record::All,
+                ..RunOptions::default()
+            };
+            let a = run(&net, &prog, &opts).unwrap();
+            let b = run(&net, &tape, &stage_wise(&opts)).unwrap();
+            assert!(!a.overloads.is_empty(), "the test patch must overload");
+            assert_eq!(
+                matches!(a.stop, StopReason::HaltedOnOverload { .. }),
+                halt,
+                "{:?}",
+                a.stop
+            );
+            assert_same_run(&a, &b, &names);
+        }
+    }
+}
