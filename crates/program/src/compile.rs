@@ -695,7 +695,10 @@ impl Program {
                     }
                 }
                 NlStep::Mul { a, b } => {
-                    assert!(reads_before(a, col) && reads_before(b, col), "a column reads ahead");
+                    assert!(
+                        reads_before(a, col) && reads_before(b, col),
+                        "a column reads ahead"
+                    );
                     col += 1;
                 }
                 NlStep::Fun { src, start, end } => {

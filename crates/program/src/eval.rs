@@ -425,57 +425,13 @@ pub(crate) fn fill_nl(cols: &Columns, tables: &[(f64, f64)], base: usize, x: &mu
                 chain,
             } => {
                 let (len, count, start) = (len as usize, count as usize, start as usize);
-                let e = &entries[start..start + len * count];
-                // Each row reads only the columns before its own
-                // (`Program::check_indices`), so the run is computed in order.
-                macro_rules! fixed {
-                    ($l:literal) => {
-                        match chain {
-                            Chain::Memory => {
-                                for r in e.chunks_exact($l) {
-                                    let r: &[(u32, f64); $l] = r.try_into().unwrap();
-                                    x[j] = dot_fixed(r, x);
-                                    j += 1;
-                                }
-                            }
-                            // The last entry is x[j − 1], just computed: the
-                            // same sum, its last term from a register.
-                            Chain::Previous => {
-                                let mut prev = x[j - 1];
-                                for r in e.chunks_exact($l) {
-                                    let r: &[(u32, f64); $l] = r.try_into().unwrap();
-                                    let (head, last) = r.split_at($l - 1);
-                                    let mut acc = 0.0;
-                                    for &(c, coef) in head {
-                                        // SAFETY: as in `dot_fixed`.
-                                        acc += coef * unsafe { *x.get_unchecked(c as usize) };
-                                    }
-                                    acc += last[0].1 * prev;
-                                    x[j] = acc;
-                                    prev = acc;
-                                    j += 1;
-                                }
-                            }
-                        }
-                    };
-                }
-                match len {
-                    1 => fixed!(1),
-                    2 => fixed!(2),
-                    3 => fixed!(3),
-                    4 => fixed!(4),
-                    5 => fixed!(5),
-                    6 => fixed!(6),
-                    7 => fixed!(7),
-                    8 => fixed!(8),
-                    // Empty rows (a summer of nothing) and long ones.
-                    _ => {
-                        for r in 0..count {
-                            x[j] = dot(&e[r * len..(r + 1) * len], x);
-                            j += 1;
-                        }
-                    }
-                }
+                j = fill_lin(
+                    &entries[start..start + len * count],
+                    (len, count),
+                    chain,
+                    j,
+                    x,
+                );
             }
             NlStep::Mul { a, b } => {
                 x[j] = row(a, x) * row(b, x);
@@ -487,6 +443,70 @@ pub(crate) fn fill_nl(cols: &Columns, tables: &[(f64, f64)], base: usize, x: &mu
             }
         }
     }
+}
+
+/// A run of `count` cut columns from column `j` on, rows of `len` entries
+/// packed in `e`; returns the column after the run. Out of line, like
+/// [`Rows::apply`]'s kernels.
+#[inline(never)]
+fn fill_lin(
+    e: &[(u32, f64)],
+    (len, count): (usize, usize),
+    chain: Chain,
+    mut j: usize,
+    x: &mut [f64],
+) -> usize {
+    // Each row reads only the columns before its own
+    // (`Program::check_indices`), so the run is computed in order.
+    macro_rules! fixed {
+        ($l:literal) => {
+            match chain {
+                Chain::Memory => {
+                    for r in e.chunks_exact($l) {
+                        let r: &[(u32, f64); $l] = r.try_into().unwrap();
+                        x[j] = dot_fixed(r, x);
+                        j += 1;
+                    }
+                }
+                // The last entry is x[j − 1], just computed: the
+                // same sum, its last term from a register.
+                Chain::Previous => {
+                    let mut prev = x[j - 1];
+                    for r in e.chunks_exact($l) {
+                        let r: &[(u32, f64); $l] = r.try_into().unwrap();
+                        let (head, last) = r.split_at($l - 1);
+                        let mut acc = 0.0;
+                        for &(c, coef) in head {
+                            // SAFETY: as in `dot_fixed`.
+                            acc += coef * unsafe { *x.get_unchecked(c as usize) };
+                        }
+                        acc += last[0].1 * prev;
+                        x[j] = acc;
+                        prev = acc;
+                        j += 1;
+                    }
+                }
+            }
+        };
+    }
+    match len {
+        1 => fixed!(1),
+        2 => fixed!(2),
+        3 => fixed!(3),
+        4 => fixed!(4),
+        5 => fixed!(5),
+        6 => fixed!(6),
+        7 => fixed!(7),
+        8 => fixed!(8),
+        // Empty rows (a summer of nothing) and long ones.
+        _ => {
+            for r in 0..count {
+                x[j] = dot(&e[r * len..(r + 1) * len], x);
+                j += 1;
+            }
+        }
+    }
+    j
 }
 
 /// Sparse rows grouped by their length, each with the place its value goes:
@@ -503,6 +523,18 @@ pub(crate) struct Rows {
     /// One more than the largest column and the largest target.
     width: usize,
     n_out: usize,
+    dispatch: Dispatch,
+}
+
+/// How [`Rows::apply`] runs its rows.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+enum Dispatch {
+    /// One fixed-length kernel per run: for many rows of few lengths.
+    #[default]
+    ByLength,
+    /// One loop per row: for a small patch, whose runs are a row or two
+    /// each, a jump per run would cost more than the row loop's exit.
+    PerRow,
 }
 
 impl Rows {
@@ -524,7 +556,17 @@ impl Rows {
             out.targets.push(r as u32);
             out.entries.extend_from_slice(row);
         }
-        out.width = out.entries.iter().map(|e| e.0 as usize + 1).max().unwrap_or(0);
+        out.width = out
+            .entries
+            .iter()
+            .map(|e| e.0 as usize + 1)
+            .max()
+            .unwrap_or(0);
+        out.dispatch = if rows.len() >= 4 * out.runs.len() {
+            Dispatch::ByLength
+        } else {
+            Dispatch::PerRow
+        };
         out
     }
 
@@ -541,6 +583,27 @@ impl Rows {
     /// out[target] = row · x for every row.
     #[inline(always)]
     pub(crate) fn apply(&self, x: &[f64], out: &mut [f64]) {
+        assert!(x.len() >= self.width && out.len() >= self.n_out);
+        let (mut e0, mut t0) = (0usize, 0usize);
+        if self.dispatch == Dispatch::PerRow {
+            for &(len, count) in &self.runs {
+                for &t in &self.targets[t0..t0 + count as usize] {
+                    let row = &self.entries[e0..e0 + len as usize];
+                    // SAFETY: as below.
+                    unsafe { *out.get_unchecked_mut(t as usize) = dot(row, x) }
+                    e0 += len as usize;
+                }
+                t0 += count as usize;
+            }
+            return;
+        }
+        self.apply_by_length(x, out);
+    }
+
+    /// The kernels of [`Rows::apply`], out of line: a small patch's step
+    /// (which never comes here) stays small enough to inline.
+    #[inline(never)]
+    fn apply_by_length(&self, x: &[f64], out: &mut [f64]) {
         assert!(x.len() >= self.width && out.len() >= self.n_out);
         let (mut e0, mut t0) = (0usize, 0usize);
         for &(len, count) in &self.runs {

@@ -43,7 +43,10 @@ impl Program {
         let f = self.fold_by(Fold::FAST)?;
         let nl: Vec<u32> = f.columns.iter().map(|c| c.0).collect();
         let (extra, mirrors) = self.watched_rows(&f.rows, &nl, &|_| true)?;
-        let rows: Vec<&[(u32, f64)]> = extra.iter().map(|&s| f.rows[s as usize].as_slice()).collect();
+        let rows: Vec<&[(u32, f64)]> = extra
+            .iter()
+            .map(|&s| f.rows[s as usize].as_slice())
+            .collect();
         let outputs = Rows::by_length(&rows);
         let width = self.folded_width();
         assert!(

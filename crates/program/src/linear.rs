@@ -89,7 +89,6 @@ impl Fold {
     /// in docs/performance.md, "Nonlinear patches against their
     /// hand-compiled floors").
     pub(crate) const FAST: Fold = Fold::Cut { factor: 2 };
-
 }
 
 /// A column of w: an op's output, or a linear element that was cut.

@@ -854,7 +854,11 @@ fn a_long_summer_chain_is_cut_into_columns_and_equals_the_tape() {
     );
     // Every row stays short: a few entries per input, not one per block.
     let (d, c, x) = f.nnz();
-    assert!(d <= 6 * f.n && c <= 6 * f.nl.len() && x <= 6 * f.extra.len(), "{:?}", f.nnz());
+    assert!(
+        d <= 6 * f.n && c <= 6 * f.nl.len() && x <= 6 * f.extra.len(),
+        "{:?}",
+        f.nnz()
+    );
     assert!(prog.amplifier_slots().len() >= 256);
     let names: Vec<String> = [0, 1, 39, 79]
         .iter()
