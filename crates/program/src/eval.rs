@@ -527,20 +527,40 @@ pub(crate) struct Rows {
 }
 
 /// How [`Rows::apply`] runs its rows.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq)]
 enum Dispatch {
     /// One fixed-length kernel per run: for many rows of few lengths.
     #[default]
     ByLength,
-    /// One loop per row: for a small patch, whose runs are a row or two
-    /// each, a jump per run would cost more than the row loop's exit.
-    PerRow,
+    /// One loop per row, in row order (`ends` holds each row's end): for a
+    /// small patch, whose runs are a row or two each, a jump per run would
+    /// cost more than the row loop's exit.
+    PerRow { ends: Vec<u32> },
 }
 
 impl Rows {
     /// `rows[r]` to `out[r]`, grouped by length (the sums are the same; only
     /// the order in which the rows are computed changes).
     pub(crate) fn by_length(rows: &[&[(u32, f64)]]) -> Rows {
+        let width = |e: &[(u32, f64)]| e.iter().map(|e| e.0 as usize + 1).max().unwrap_or(0);
+        let mut lengths: Vec<usize> = rows.iter().map(|r| r.len()).collect();
+        lengths.sort_unstable();
+        lengths.dedup();
+        if rows.len() < 16 || rows.len() < 4 * lengths.len() {
+            let mut entries = Vec::new();
+            let mut ends = Vec::with_capacity(rows.len());
+            for row in rows {
+                entries.extend_from_slice(row);
+                ends.push(entries.len() as u32);
+            }
+            return Rows {
+                n_out: rows.len(),
+                width: width(&entries),
+                entries,
+                dispatch: Dispatch::PerRow { ends },
+                ..Rows::default()
+            };
+        }
         let mut order: Vec<usize> = (0..rows.len()).collect();
         order.sort_by_key(|&r| rows[r].len());
         let mut out = Rows {
@@ -562,11 +582,6 @@ impl Rows {
             .map(|e| e.0 as usize + 1)
             .max()
             .unwrap_or(0);
-        out.dispatch = if rows.len() >= 4 * out.runs.len() {
-            Dispatch::ByLength
-        } else {
-            Dispatch::PerRow
-        };
         out
     }
 
@@ -584,20 +599,16 @@ impl Rows {
     #[inline(always)]
     pub(crate) fn apply(&self, x: &[f64], out: &mut [f64]) {
         assert!(x.len() >= self.width && out.len() >= self.n_out);
-        let (mut e0, mut t0) = (0usize, 0usize);
-        if self.dispatch == Dispatch::PerRow {
-            for &(len, count) in &self.runs {
-                for &t in &self.targets[t0..t0 + count as usize] {
-                    let row = &self.entries[e0..e0 + len as usize];
-                    // SAFETY: as below.
-                    unsafe { *out.get_unchecked_mut(t as usize) = dot(row, x) }
-                    e0 += len as usize;
+        match &self.dispatch {
+            Dispatch::PerRow { ends } => {
+                let mut start = 0usize;
+                for (o, &end) in out.iter_mut().zip(ends) {
+                    *o = dot(&self.entries[start..end as usize], x);
+                    start = end as usize;
                 }
-                t0 += count as usize;
             }
-            return;
+            Dispatch::ByLength => self.apply_by_length(x, out),
         }
-        self.apply_by_length(x, out);
     }
 
     /// The kernels of [`Rows::apply`], out of line: a small patch's step
