@@ -1,10 +1,11 @@
 //! The statistics of Figure 16 (3σ of Ẏ and BM at t₂ = 10 s, q = π) by each
 //! estimator in one criterion run: the exact matrix exponential against the
-//! integrating Lyapunov equation and the adjoint. The numpy/scipy peer of the
+//! integrating Lyapunov equation and the adjoint, and the exact one from the
+//! extracted model alone (the work the peer times). The numpy/scipy peer of the
 //! exact one is benches/peers/vanloan.py. Results in docs/performance.md.
 
 use anacomp_netlist::{validate, Netlist, ValidateOptions};
-use anacomp_stats::{output_stats, Estimator, StatsRequest};
+use anacomp_stats::{output_stats, Estimator, ExactModel, LinearModel, StatsRequest};
 use criterion::{criterion_group, criterion_main, Criterion};
 
 fn fig16() -> Netlist {
@@ -36,6 +37,15 @@ fn estimators(c: &mut Criterion) {
     g.sample_size(10);
     g.bench_function("exact", |b| {
         b.iter(|| output_stats(&net, &req(Estimator::Exact)).unwrap())
+    });
+    // The peer's work alone (benches/peers/vanloan.py times only this): the
+    // mean squares from the extracted model, with anacomp's second,
+    // finer computation for the error estimate included.
+    let mut linear = LinearModel::new(&net, "I", &["Yd".into(), "BM".into()]).unwrap();
+    let model = ExactModel::new(&mut linear).unwrap().unwrap();
+    let t2m = 10.0 * net.run.time_scale;
+    g.bench_function("exact_from_the_model", |b| {
+        b.iter(|| model.mean_square(std::f64::consts::PI, t2m))
     });
     g.bench_function("lyapunov", |b| {
         b.iter(|| output_stats(&net, &req(Estimator::Lyapunov)).unwrap())

@@ -1,22 +1,42 @@
 //! The exact statistics of a time-invariant linear patch: the covariance at
-//! t₂ by Van Loan's block matrix exponential, and the weighting function at
-//! sample instants by powers of e^{AΔ}. No integration step, so no step
+//! t₂ by the series of Van Loan's block matrix exponential over a short
+//! interval and doublings, and the weighting function at sample instants by
+//! powers of e^{AΔ}. No integration step, so no step
 //! error: what is left is rounding, and the estimate says how much.
 //!
 //! It sits beside [`crate::linear`] (the same extracted model ẋ = Ax + Bu,
 //! y = Cx + Du) and serves the `exact` estimator and the operator's console,
 //! which needs 3σ within 100 ms of a pot change.
 
-use nalgebra::{DMatrix, DVector};
-
+use crate::dense;
 use crate::linear::LinearModel;
 use crate::StatsError;
 
-/// A time-invariant (A, B, C, D), checked once.
+/// The bound on ‖A h‖ (the larger of the 1- and ∞-norms, after balancing)
+/// for the first interval h = t/2^k: the series below then lose at most a
+/// factor e^{1/2} to cancellation, and each term is at most a quarter of
+/// the one before.
+const THETA: f64 = 0.25;
+
+/// A series stops at the first term below this fraction of its sum (in the
+/// ∞-norm); the terms after it add at most a third of it.
+const TAIL: f64 = 1.0 / (1u64 << 56) as f64;
+
+/// A time-invariant (A, B, C, D), checked once, kept balanced: with D the
+/// powers of two of [`dense::balance`], `a` = D⁻¹ A D, `b` = D⁻¹ B and the
+/// rows of `c` = C D, which leaves every mean square and weighting function
+/// as it was and rounds nothing.
 pub struct ExactModel {
-    a: DMatrix<f64>,
-    b: DVector<f64>,
-    c: DMatrix<f64>,
+    n: usize,
+    a: Vec<f64>,
+    b: Vec<f64>,
+    c: Vec<Vec<f64>>,
+}
+
+/// Φ and P over an interval, row-major n × n.
+struct PhiP {
+    phi: Vec<f64>,
+    p: Vec<f64>,
 }
 
 impl ExactModel {
@@ -33,81 +53,141 @@ impl ExactModel {
                 return Err(StatsError::DirectFeedthrough { output: r, d: *dv });
             }
         }
-        Ok(Some(ExactModel { a, b, c }))
+        let n = a.nrows();
+        let a: Vec<f64> = (0..n * n).map(|k| a[(k / n, k % n)]).collect();
+        let b: Vec<f64> = b.iter().copied().collect();
+        let c: Vec<Vec<f64>> = (0..c.nrows())
+            .map(|r| c.row(r).iter().copied().collect())
+            .collect();
+        Ok(Some(Self::balanced(a, b, c)))
+    }
+
+    fn balanced(mut a: Vec<f64>, mut b: Vec<f64>, mut c: Vec<Vec<f64>>) -> Self {
+        let n = b.len();
+        let d = dense::balance(n, &a);
+        for i in 0..n {
+            for j in 0..n {
+                a[i * n + j] *= d[j] / d[i];
+            }
+            b[i] /= d[i];
+        }
+        for row in &mut c {
+            for (v, di) in row.iter_mut().zip(&d) {
+                *v *= di;
+            }
+        }
+        ExactModel { n, a, b, c }
     }
 
     pub fn n(&self) -> usize {
-        self.a.nrows()
+        self.n
     }
 
-    /// (Φ, P) over a short interval `h`: Φ = e^{Ah} and
-    /// P = ∫₀ʰ e^{Aτ} q B Bᵀ e^{Aᵀτ} dτ, both from one exponential of
-    /// [[−A, qBBᵀ], [0, Aᵀ]] h (Van Loan 1978). Only for ‖A‖h small: the
-    /// −A block grows like e^{|λ|h}, and over a whole record that would
-    /// swamp P in cancellation.
-    fn van_loan(&self, q: f64, h: f64) -> (DMatrix<f64>, DMatrix<f64>) {
-        let n = self.n();
-        let mut m = DMatrix::<f64>::zeros(2 * n, 2 * n);
-        let qbb = (&self.b * self.b.transpose()) * q;
+    /// (Φ, P) over a short interval `h` (‖A h‖ ≤ [`THETA`]) by their
+    /// series: Φ = Σ (Ah)ʲ/j! and P = ∫₀ʰ e^{Aτ} q B Bᵀ e^{Aᵀτ} dτ =
+    /// Σ hʲ⁺¹/(j+1)! Lʲ(qBBᵀ) with L(X) = AX + XAᵀ, which for a symmetric
+    /// X is AX plus its transpose: one product a term. (This is the top
+    /// right block of Van Loan's exponential of [[−A, qBBᵀ], [0, Aᵀ]] h
+    /// multiplied out, without forming the −A block, whose growth is what
+    /// limits h there.) With `q` = 0 only Φ is computed.
+    fn series(&self, q: f64, h: f64) -> PhiP {
+        let n = self.n;
+        let ah: Vec<f64> = self.a.iter().map(|v| v * h).collect();
+        let mut phi = vec![0.0; n * n];
+        let mut term = vec![0.0; n * n];
         for i in 0..n {
-            for j in 0..n {
-                m[(i, j)] = -self.a[(i, j)] * h;
-                m[(i, n + j)] = qbb[(i, j)] * h;
-                m[(n + i, n + j)] = self.a[(j, i)] * h;
+            phi[i * n + i] = 1.0;
+            term[i * n + i] = 1.0;
+        }
+        let mut next = vec![0.0; n * n];
+        for j in 1..=40 {
+            dense::matmul(n, &term, &ah, &mut next);
+            let inv = 1.0 / j as f64;
+            for (t, x) in term.iter_mut().zip(&next) {
+                *t = x * inv;
+            }
+            for (p, t) in phi.iter_mut().zip(&term) {
+                *p += t;
+            }
+            if dense::norm_inf(n, &term) <= TAIL * dense::norm_inf(n, &phi) {
+                break;
             }
         }
-        let e = m.exp();
-        let phi = e.view((n, n), (n, n)).transpose();
-        let p = &phi * e.view((0, n), (n, n));
-        (phi, p)
+        let mut p = vec![0.0; n * n];
+        if q != 0.0 {
+            let hq = h * q;
+            let mut s: Vec<f64> = (0..n * n)
+                .map(|k| hq * (self.b[k / n] * self.b[k % n]))
+                .collect();
+            p.copy_from_slice(&s);
+            for j in 1..=40 {
+                dense::matmul(n, &ah, &s, &mut next);
+                let inv = 1.0 / (j + 1) as f64;
+                for r in 0..n {
+                    for c in 0..n {
+                        s[r * n + c] = (next[r * n + c] + next[c * n + r]) * inv;
+                    }
+                }
+                for (pv, sv) in p.iter_mut().zip(&s) {
+                    *pv += sv;
+                }
+                let sum = dense::norm_inf(n, &p);
+                if dense::norm_inf(n, &s) <= TAIL * sum || sum == 0.0 {
+                    break;
+                }
+            }
+        }
+        PhiP { phi, p }
     }
 
-    /// (Φ, P) at machine time `t`: Van Loan over t/2^k with ‖A‖ t/2^k ≤
-    /// 1/2, then k doublings P(2h) = P(h) + Φ(h) P(h) Φ(h)ᵀ, Φ(2h) = Φ(h)²,
-    /// which only add positive terms for a stable A. `extra` halves the
-    /// first interval that many times more (the rounding check).
-    fn phi_and_p(&self, q: f64, t: f64, extra: u32) -> (DMatrix<f64>, DMatrix<f64>) {
-        let norm = (0..self.n())
-            .map(|i| self.a.row(i).iter().map(|v| v.abs()).sum::<f64>())
-            .fold(0.0, f64::max);
+    /// (Φ, P) at machine time `t`: the series over t/2^k with ‖A‖ t/2^k ≤
+    /// [`THETA`], then k doublings P(2h) = P(h) + Φ(h) P(h) Φ(h)ᵀ, Φ(2h) =
+    /// Φ(h)², which only add positive terms for a stable A. `extra` halves
+    /// the first interval that many times more (the rounding check).
+    fn phi_and_p(&self, q: f64, t: f64, extra: u32) -> PhiP {
+        let n = self.n;
+        let norm = dense::norm_1_inf(n, &self.a);
         let mut k = 0;
-        while norm * t / f64::powi(2.0, k as i32) > 0.5 && k < 200 {
+        while norm * t / f64::powi(2.0, k as i32) > THETA && k < 200 {
             k += 1;
         }
         let k = k + extra;
-        let (mut phi, mut p) = self.van_loan(q, t / f64::powi(2.0, k as i32));
-        // The doublings in place: three products a doubling into buffers
-        // kept across them, not six fresh matrices.
-        let n = self.n();
-        let (mut phi_p, mut phi_t, mut phi2) = (
-            DMatrix::<f64>::zeros(n, n),
-            DMatrix::<f64>::zeros(n, n),
-            DMatrix::<f64>::zeros(n, n),
-        );
+        let PhiP { mut phi, mut p } = self.series(q, t / f64::powi(2.0, k as i32));
+        let mut phi_p = vec![0.0; n * n];
+        let mut phi_t = vec![0.0; n * n];
+        let mut phi2 = vec![0.0; n * n];
+        let mut scratch = vec![0.0; n * n];
         for _ in 0..k {
-            phi_p.gemm(1.0, &phi, &p, 0.0);
-            phi.transpose_to(&mut phi_t);
-            p.gemm(1.0, &phi_p, &phi_t, 1.0);
-            phi2.gemm(1.0, &phi, &phi, 0.0);
+            if q != 0.0 {
+                dense::matmul(n, &phi, &p, &mut phi_p);
+                dense::transpose(n, &phi, &mut phi_t);
+                dense::add_symmetric_product(n, &phi_p, &phi_t, &mut p, &mut scratch);
+            }
+            dense::matmul(n, &phi, &phi, &mut phi2);
             std::mem::swap(&mut phi, &mut phi2);
         }
-        // P is symmetric; rounding is not: keep the mean of the two halves.
-        let p = (&p + p.transpose()) * 0.5;
-        (phi, p)
+        PhiP { phi, p }
+    }
+
+    /// c P cᵀ for one output row.
+    fn quad(&self, p: &[f64], r: usize) -> f64 {
+        let n = self.n;
+        let c = &self.c[r];
+        (0..n)
+            .map(|i| c[i] * (0..n).map(|j| p[i * n + j] * c[j]).sum::<f64>())
+            .sum()
     }
 
     /// The output covariance diagonal C P(t₂) Cᵀ (machine units²) for
     /// intensity `q` at machine time `t2`, and a rounding estimate of each:
     /// the difference from the same computed with a first interval half as
-    /// long (one more doubling, a different Padé argument).
+    /// long (one more doubling, a different series argument).
     pub fn mean_square(&self, q: f64, t2: f64) -> (Vec<f64>, Vec<f64>) {
-        let (_, p) = self.phi_and_p(q, t2, 0);
-        let (_, p2) = self.phi_and_p(q, t2, 1);
-        let quad =
-            |p: &DMatrix<f64>, r: usize| (self.c.row(r) * p * self.c.row(r).transpose())[(0, 0)];
-        let ms: Vec<f64> = (0..self.c.nrows()).map(|r| quad(&p, r)).collect();
-        let err = (0..self.c.nrows())
-            .map(|r| (quad(&p2, r) - ms[r]).abs())
+        let p = self.phi_and_p(q, t2, 0).p;
+        let p2 = self.phi_and_p(q, t2, 1).p;
+        let ms: Vec<f64> = (0..self.c.len()).map(|r| self.quad(&p, r)).collect();
+        let err = (0..self.c.len())
+            .map(|r| (self.quad(&p2, r) - ms[r]).abs())
             .collect();
         (ms, err)
     }
@@ -116,12 +196,22 @@ impl ExactModel {
     /// time), `samples` values: W(τ) = C e^{Aτ} B, the response at t₂ to an
     /// impulse at t₂ − τ, which is what the adjoint patch traces.
     pub fn weighting(&self, r: usize, delta: f64, samples: usize) -> Vec<f64> {
-        let (step, _) = self.phi_and_p(0.0, delta, 0);
+        let n = self.n;
+        let step = self.phi_and_p(0.0, delta, 0).phi;
         let mut x = self.b.clone();
+        let mut y = vec![0.0; n];
+        let c = &self.c[r];
         let mut out = Vec::with_capacity(samples);
         for _ in 0..samples {
-            out.push((self.c.row(r) * &x)[(0, 0)]);
-            x = &step * x;
+            out.push(c.iter().zip(&x).map(|(a, b)| a * b).sum());
+            for (i, yi) in y.iter_mut().enumerate() {
+                *yi = step[i * n..(i + 1) * n]
+                    .iter()
+                    .zip(&x)
+                    .map(|(a, b)| a * b)
+                    .sum();
+            }
+            std::mem::swap(&mut x, &mut y);
         }
         out
     }
@@ -133,11 +223,11 @@ mod tests {
 
     fn model(a: &[f64], b: &[f64], c: &[f64]) -> ExactModel {
         let n = b.len();
-        ExactModel {
-            a: DMatrix::from_row_slice(n, n, a),
-            b: DVector::from_row_slice(b),
-            c: DMatrix::from_row_slice(c.len() / n, n, c),
-        }
+        ExactModel::balanced(
+            a.to_vec(),
+            b.to_vec(),
+            c.chunks(n).map(|r| r.to_vec()).collect(),
+        )
     }
 
     #[test]

@@ -15,6 +15,7 @@
 
 mod adjoint_run;
 mod axis;
+mod dense;
 mod direct;
 mod estimators;
 mod exact;

@@ -212,15 +212,30 @@ pub fn first_nonlinear(
     input: ElementId,
     outputs: &[ElementId],
 ) -> Option<(String, &'static str)> {
-    let mut keep = outputs.to_vec();
-    keep.push(input);
-    let cone = net.upstream_of(&keep);
-    let input = cone.find(&net.element(input).name);
-    let roles = roles(&cone, input);
-    cone.elements
+    // The elements upstream of the outputs and the input (what
+    // `Netlist::upstream_of` keeps, in the same order), without building
+    // that netlist: an element's role depends only on its sources', and the
+    // upstream set holds every source of its members, so the roles over the
+    // whole board are the cone's own on it.
+    let mut needed = vec![false; net.elements.len()];
+    let mut stack: Vec<ElementId> = outputs.to_vec();
+    stack.push(input);
+    while let Some(id) = stack.pop() {
+        if std::mem::replace(&mut needed[id.index()], true) {
+            continue;
+        }
+        let part = &net.elements[id.index()].part;
+        stack.extend(part.sources());
+        stack.extend(part.ic_source());
+    }
+    let roles = roles(net, Some(input));
+    net.elements
         .iter()
         .zip(&roles)
-        .find_map(|(e, &(_, primary))| primary.then(|| (e.name.clone(), why_nonlinear(&e.part))))
+        .zip(&needed)
+        .find_map(|((e, &(_, primary)), &kept)| {
+            (kept && primary).then(|| (e.name.clone(), why_nonlinear(&e.part)))
+        })
 }
 
 // ------------------------------------------------------------- quadrature
