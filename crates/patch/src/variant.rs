@@ -325,27 +325,52 @@ fn change_fields(el: &mut ElementSpec, c: &ElementChange) -> bool {
 }
 
 fn merge_machine(m: &mut MachineSpec, o: &MachineSpec) {
-    macro_rules! take {
-        ($($f:ident),*) => {$( if o.$f.is_some() { m.$f = o.$f.clone(); } )*};
+    // Named field by field, so a new field of the machine must be listed
+    // here (or the build fails) rather than be dropped by a variant.
+    let MachineSpec {
+        preset,
+        reference_volts,
+        gains,
+        overload,
+    } = o;
+    take(&mut m.preset, preset);
+    take(&mut m.reference_volts, reference_volts);
+    take(&mut m.gains, gains);
+    take(&mut m.overload, overload);
+}
+
+/// The variant's value where it gives one.
+fn take<T: Clone>(into: &mut Option<T>, from: &Option<T>) {
+    if from.is_some() {
+        into.clone_from(from);
     }
-    take!(preset, reference_volts, gains, overload);
 }
 
 fn merge_run(r: &mut RunSpec, o: &RunSpec) {
-    macro_rules! take {
-        ($($f:ident),*) => {$( if o.$f.is_some() { r.$f = o.$f.clone(); } )*};
-    }
-    take!(
+    // Every field by name, as in `merge_machine`: `max_step` was once left
+    // out of a list and a variant's largest step silently did nothing.
+    let RunSpec {
         method,
         dt,
         rtol,
         atol,
+        max_step,
         sample,
         time_scale,
         noise_clock,
         modes,
-        time_axis
-    );
+        time_axis,
+    } = o;
+    take(&mut r.method, method);
+    take(&mut r.dt, dt);
+    take(&mut r.rtol, rtol);
+    take(&mut r.atol, atol);
+    take(&mut r.max_step, max_step);
+    take(&mut r.sample, sample);
+    take(&mut r.time_scale, time_scale);
+    take(&mut r.noise_clock, noise_clock);
+    take(&mut r.modes, modes);
+    take(&mut r.time_axis, time_axis);
 }
 
 fn merge_recorder(r: &mut RecorderSpec, o: &RecorderChange) {
@@ -447,6 +472,28 @@ variants:
             .notes
             .unwrap()
             .contains("Variant half: pot 1 at a quarter"));
+    }
+
+    #[test]
+    fn a_variant_sets_every_run_field_it_gives_max_step_included() {
+        let text = BASE.replace(
+            "    run: { modes: [{ mode: op, duration: 4 }] }",
+            "    run: { method: dopri5, rtol: 1e-9, atol: 1e-12, max_step: 0.002, sample: 0.05, \
+             time_scale: 2, noise_clock: 0.004, time_axis: 'tbar, s', \
+             modes: [{ mode: op, duration: 4 }] }",
+        );
+        let p = load_str("p.yaml", &text).unwrap();
+        let run = p.variant("half").unwrap().file.run.unwrap().value;
+        assert_eq!(run.method.unwrap().value, "dopri5");
+        assert_eq!(run.dt.unwrap().value, 0.01, "kept from the base");
+        assert_eq!(run.rtol.unwrap().value, 1e-9);
+        assert_eq!(run.atol.unwrap().value, 1e-12);
+        assert_eq!(run.max_step.unwrap().value, 0.002);
+        assert_eq!(run.sample.unwrap().value, 0.05);
+        assert_eq!(run.time_scale.unwrap().value, 2.0);
+        assert_eq!(run.noise_clock.unwrap().value, 0.004);
+        assert_eq!(run.time_axis.unwrap(), "tbar, s");
+        assert_eq!(run.modes.unwrap().value[0].value.duration.value, 4.0);
     }
 
     #[test]
