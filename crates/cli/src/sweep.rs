@@ -263,60 +263,68 @@ pub fn main(a: SweepArgs) -> anyhow::Result<ExitCode> {
             }
         }
     }
-    let point = |index: u64| -> anyhow::Result<Vec<PointRow>> {
-        let b = &boards[index as usize / grid.len()];
-        let vals = &grid[index as usize % grid.len()];
-        let (net, knobs) = (&b.net, &b.knobs);
-        // The point's netlist: the board's with the point's settings written
-        // in, or, where the patch file's validation must judge a setting,
-        // the board's file edited and validated again.
-        let mut point_net = net.clone();
-        let mut file: Option<PatchFile> = None;
-        if let Some((sheet, max, coeffs, uses)) = &b.sheets {
-            let mut c = coeffs.clone();
-            let mut any = false;
-            for ((ax, k), v) in axes.iter().zip(knobs).zip(vals) {
-                if matches!(k, Knob::Coefficient) {
-                    c.insert(ax.name.clone(), *v);
-                    any = true;
+    // `scratch` is a worker's copy of a board's netlist, kept from point to
+    // point: every point writes the same pots (the varied ones and those the
+    // forward pass sets, the same set at every point), so what an earlier
+    // point wrote is overwritten, not inherited.
+    let point =
+        |index: u64, scratch: &mut Option<(usize, Netlist)>| -> anyhow::Result<Vec<PointRow>> {
+            let board_index = index as usize / grid.len();
+            let b = &boards[board_index];
+            let vals = &grid[index as usize % grid.len()];
+            let (net, knobs) = (&b.net, &b.knobs);
+            // The point's netlist: the board's with the point's settings written
+            // in, or, where the patch file's validation must judge a setting,
+            // the board's file edited and validated again.
+            if scratch.as_ref().is_none_or(|(k, _)| *k != board_index) {
+                *scratch = Some((board_index, net.clone()));
+            }
+            let point_net = &mut scratch.as_mut().expect("set just above").1;
+            let mut file: Option<PatchFile> = None;
+            if let Some((sheet, max, coeffs, uses)) = &b.sheets {
+                let mut c = coeffs.clone();
+                let mut any = false;
+                for ((ax, k), v) in axes.iter().zip(knobs).zip(vals) {
+                    if matches!(k, Knob::Coefficient) {
+                        c.insert(ax.name.clone(), *v);
+                        any = true;
+                    }
+                }
+                if any {
+                    let mut res = forward(sheet, &c, max, &GainRule::er1193())?;
+                    res.settings.retain(|p| uses.contains(&p.number));
+                    res.unsettable.retain(|p| uses.contains(&p.number));
+                    if let Some(u) = res.unsettable.first() {
+                        anyhow::bail!(
+                            "at {vals:?} pot {} cannot be set (needs gain {:.1})",
+                            u.number,
+                            u.needed_gain
+                        );
+                    }
+                    if apply_settings_to_netlist(point_net, &res).is_none() {
+                        file = Some(apply_settings(&b.patch.file, net, &res)?.0);
+                    }
                 }
             }
-            if any {
-                let mut res = forward(sheet, &c, max, &GainRule::er1193())?;
-                res.settings.retain(|p| uses.contains(&p.number));
-                res.unsettable.retain(|p| uses.contains(&p.number));
-                if let Some(u) = res.unsettable.first() {
-                    anyhow::bail!(
-                        "at {vals:?} pot {} cannot be set (needs gain {:.1})",
-                        u.number,
-                        u.needed_gain
-                    );
-                }
-                if apply_settings_to_netlist(&mut point_net, &res).is_none() {
-                    file = Some(apply_settings(&b.patch.file, net, &res)?.0);
+            for (k, v) in knobs.iter().zip(vals) {
+                if let Knob::Pot(i) = k {
+                    if !(0.0..=1.0).contains(v) {
+                        anyhow::bail!("pot setting {v} is outside [0, 1]");
+                    }
+                    if let Part::Pot { setting, .. } = &mut point_net.elements[*i].part {
+                        *setting = *v;
+                    }
+                    if let Some(f) = &mut file {
+                        f.elements.value[*i].value.setting = Some(Sp::new(*v));
+                    }
                 }
             }
-        }
-        for (k, v) in knobs.iter().zip(vals) {
-            if let Knob::Pot(i) = k {
-                if !(0.0..=1.0).contains(v) {
-                    anyhow::bail!("pot setting {v} is outside [0, 1]");
-                }
-                if let Part::Pot { setting, .. } = &mut point_net.elements[*i].part {
-                    *setting = *v;
-                }
-                if let Some(f) = &mut file {
-                    f.elements.value[*i].value.setting = Some(Sp::new(*v));
-                }
-            }
-        }
-        let n = match file {
-            Some(f) => reload(&b.patch, f)?,
-            None => point_net,
+            let res = match file {
+                Some(f) => output_stats(&reload(&b.patch, f)?, &req)?,
+                None => output_stats(point_net, &req)?,
+            };
+            Ok(res.into_iter().map(PointRow::from).collect())
         };
-        let res = output_stats(&n, &req)?;
-        Ok(res.into_iter().map(PointRow::from).collect())
-    };
     let range = match a.shard.shard {
         Some(s) => s.range(total),
         None => 0..total,
@@ -353,41 +361,45 @@ pub fn main(a: SweepArgs) -> anyhow::Result<ExitCode> {
     let workers = rayon::current_num_threads().max(1);
     rayon::scope(|sc| {
         for _ in 0..workers {
-            sc.spawn(|_| loop {
-                if anacomp_guard::cancel::interrupted() || first_error.lock().unwrap().is_some() {
-                    return;
-                }
-                let i = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
-                if i >= range.end {
-                    return;
-                }
-                match point(i) {
-                    Ok(rows) => {
-                        let mut g = out.lock().unwrap();
-                        let (j, pending, written, results) = &mut *g;
-                        pending.insert(i, rows);
-                        while let Some(rows) = pending.remove(written) {
-                            if let Some(j) = j.as_mut() {
-                                if let Err(e) = j.append(&ctx, *written, &rows) {
-                                    first_error.lock().unwrap().get_or_insert((*written, e));
-                                }
-                            }
-                            results.push(PointResult {
-                                index: *written,
-                                rows,
-                            });
-                            *written += 1;
-                        }
-                        progress.add(1);
-                    }
-                    // A point cut short by the interrupt is not an error: it is not done.
-                    Err(_) if anacomp_guard::cancel::interrupted() => return,
-                    Err(e) => {
-                        let mut f = first_error.lock().unwrap();
-                        if f.as_ref().is_none_or(|(k, _)| i < *k) {
-                            *f = Some((i, e));
-                        }
+            sc.spawn(|_| {
+                let mut scratch = None;
+                loop {
+                    if anacomp_guard::cancel::interrupted() || first_error.lock().unwrap().is_some()
+                    {
                         return;
+                    }
+                    let i = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+                    if i >= range.end {
+                        return;
+                    }
+                    match point(i, &mut scratch) {
+                        Ok(rows) => {
+                            let mut g = out.lock().unwrap();
+                            let (j, pending, written, results) = &mut *g;
+                            pending.insert(i, rows);
+                            while let Some(rows) = pending.remove(written) {
+                                if let Some(j) = j.as_mut() {
+                                    if let Err(e) = j.append(&ctx, *written, &rows) {
+                                        first_error.lock().unwrap().get_or_insert((*written, e));
+                                    }
+                                }
+                                results.push(PointResult {
+                                    index: *written,
+                                    rows,
+                                });
+                                *written += 1;
+                            }
+                            progress.add(1);
+                        }
+                        // A point cut short by the interrupt is not an error: it is not done.
+                        Err(_) if anacomp_guard::cancel::interrupted() => return,
+                        Err(e) => {
+                            let mut f = first_error.lock().unwrap();
+                            if f.as_ref().is_none_or(|(k, _)| i < *k) {
+                                *f = Some((i, e));
+                            }
+                            return;
+                        }
                     }
                 }
             });

@@ -85,11 +85,14 @@ pub fn pot_value(
     coefficients: &Coefficients,
     max: &MaxValues,
 ) -> Result<f64, ScalingError> {
-    let context = pot.context(file);
-    let c = coefficients.eval(&expression.coefficient, &context)?;
-    let r = max.ratio(&expression.ratio, &context)?;
-    let sign = pot.sign.unwrap_or(Sign::Plus).value();
-    Ok(sign * c * r)
+    let value = |context: &str| -> Result<f64, ScalingError> {
+        let c = coefficients.eval(&expression.coefficient, context)?;
+        let r = max.ratio(&expression.ratio, context)?;
+        Ok(pot.sign.unwrap_or(Sign::Plus).value() * c * r)
+    };
+    // The context names the pot in an error, so it is written only for one
+    // (a sweep sets every pot at each of its points).
+    value("").or_else(|_| value(&pot.context(file)))
 }
 
 fn to_setting(
