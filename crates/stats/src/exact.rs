@@ -18,8 +18,8 @@ use crate::StatsError;
 /// the one before.
 const THETA: f64 = 0.25;
 
-/// A series stops at the first term below this fraction of its sum (in the
-/// ∞-norm); the terms after it add at most a third of it.
+/// The series are cut where the bound on what is left of them falls below
+/// this (relative to Φ, whose norm is at least e^{−1/4}, and to B).
 const TAIL: f64 = 1.0 / (1u64 << 56) as f64;
 
 /// A time-invariant (A, B, C, D), checked once, kept balanced: with D the
@@ -84,56 +84,63 @@ impl ExactModel {
     }
 
     /// (Φ, P) over a short interval `h` (‖A h‖ ≤ [`THETA`]) by their
-    /// series: Φ = Σ (Ah)ʲ/j! and P = ∫₀ʰ e^{Aτ} q B Bᵀ e^{Aᵀτ} dτ =
-    /// Σ hʲ⁺¹/(j+1)! Lʲ(qBBᵀ) with L(X) = AX + XAᵀ, which for a symmetric
-    /// X is AX plus its transpose: one product a term. (This is the top
-    /// right block of Van Loan's exponential of [[−A, qBBᵀ], [0, Aᵀ]] h
-    /// multiplied out, without forming the −A block, whose growth is what
-    /// limits h there.) With `q` = 0 only Φ is computed.
+    /// Taylor series, both cut at the same degree J, where the bound
+    /// ‖Ah‖ʲ⁺¹/(j+1)! on what is left falls below [`TAIL`]:
+    /// - Φ = Σ (Ah)ʲ/j!, by Paterson and Stockmeyer's scheme (the powers up
+    ///   to (Ah)ˢ, then Horner in (Ah)ˢ): about 2√J products, not J;
+    /// - P = ∫₀ʰ e^{Aτ} q B Bᵀ e^{Aᵀτ} dτ. The input is one noise
+    ///   generator, so B is one column and e^{Aτ}B = Σ (τ/h)ʲ gⱼ with
+    ///   gⱼ = (Ah)ʲ B / j!, and the integral is P = q h Σᵢⱼ gᵢ gⱼᵀ/(i+j+1):
+    ///   J products of A with a vector and two thin ones, no n × n product.
+    ///   (This is the top right block of Van Loan's exponential of
+    ///   [[−A, qBBᵀ], [0, Aᵀ]] h multiplied out, without forming the −A
+    ///   block, whose growth is what limits h there.)
+    ///
+    /// With `q` = 0 only Φ is computed.
     fn series(&self, q: f64, h: f64) -> PhiP {
         let n = self.n;
         let ah: Vec<f64> = self.a.iter().map(|v| v * h).collect();
-        let mut phi = vec![0.0; n * n];
-        let mut term = vec![0.0; n * n];
-        for i in 0..n {
-            phi[i * n + i] = 1.0;
-            term[i * n + i] = 1.0;
+        let norm = dense::norm_inf(n, &ah);
+        // The degree: the first J with ‖Ah‖^(J+1)/(J+1)! ≤ TAIL.
+        let mut degree = 0;
+        let mut bound = norm;
+        while bound > TAIL && degree < 40 {
+            degree += 1;
+            bound *= norm / (degree + 1) as f64;
         }
-        let mut next = vec![0.0; n * n];
-        for j in 1..=40 {
-            dense::matmul(n, &term, &ah, &mut next);
-            let inv = 1.0 / j as f64;
-            for (t, x) in term.iter_mut().zip(&next) {
-                *t = x * inv;
-            }
-            for (p, t) in phi.iter_mut().zip(&term) {
-                *p += t;
-            }
-            if dense::norm_inf(n, &term) <= TAIL * dense::norm_inf(n, &phi) {
-                break;
-            }
-        }
+        let phi = paterson_stockmeyer(n, &ah, degree);
         let mut p = vec![0.0; n * n];
         if q != 0.0 {
-            let hq = h * q;
-            let mut s: Vec<f64> = (0..n * n)
-                .map(|k| hq * (self.b[k / n] * self.b[k % n]))
-                .collect();
-            p.copy_from_slice(&s);
-            for j in 1..=40 {
-                dense::matmul(n, &ah, &s, &mut next);
-                let inv = 1.0 / (j + 1) as f64;
-                for r in 0..n {
-                    for c in 0..n {
-                        s[r * n + c] = (next[r * n + c] + next[c * n + r]) * inv;
-                    }
+            // g: (degree + 1) columns of n, column j = (Ah)ʲ B / j!.
+            let cols = degree + 1;
+            let mut g = vec![0.0; n * cols];
+            g[..n].copy_from_slice(&self.b);
+            for j in 1..cols {
+                let (done, next) = g.split_at_mut(j * n);
+                let prev = &done[(j - 1) * n..];
+                let inv = 1.0 / j as f64;
+                for (r, out) in next[..n].iter_mut().enumerate() {
+                    let dot: f64 = ah[r * n..(r + 1) * n]
+                        .iter()
+                        .zip(prev)
+                        .map(|(x, y)| x * y)
+                        .sum();
+                    *out = dot * inv;
                 }
-                for (pv, sv) in p.iter_mut().zip(&s) {
-                    *pv += sv;
+            }
+            // m = G H with H the Hilbert matrix 1/(i+j+1); P = q h m Gᵀ.
+            let mut m = vec![0.0; n * cols];
+            for r in 0..n {
+                for j in 0..cols {
+                    m[r * cols + j] = (0..cols).map(|i| g[i * n + r] / (i + j + 1) as f64).sum();
                 }
-                let sum = dense::norm_inf(n, &p);
-                if dense::norm_inf(n, &s) <= TAIL * sum || sum == 0.0 {
-                    break;
+            }
+            let qh = q * h;
+            for r in 0..n {
+                for c in r..n {
+                    let v: f64 = (0..cols).map(|j| m[r * cols + j] * g[j * n + c]).sum();
+                    p[r * n + c] = qh * v;
+                    p[c * n + r] = qh * v;
                 }
             }
         }
@@ -215,6 +222,59 @@ impl ExactModel {
         }
         out
     }
+}
+
+/// Σⱼ₌₀..J Xʲ/j! for n × n `x`, by Paterson and Stockmeyer: with s ≈ √J,
+/// the powers X², …, Xˢ, then Horner in Xˢ over blocks of s terms, each
+/// block a sum of the powers already made (s − 1 + ⌊J/s⌋ products).
+fn paterson_stockmeyer(n: usize, x: &[f64], degree: usize) -> Vec<f64> {
+    let nn = n * n;
+    let s = ((degree as f64).sqrt().ceil() as usize).max(1);
+    // powers[k] = Xᵏ for k = 0..=s.
+    let mut powers: Vec<Vec<f64>> = Vec::with_capacity(s + 1);
+    let mut eye = vec![0.0; nn];
+    for i in 0..n {
+        eye[i * n + i] = 1.0;
+    }
+    powers.push(eye);
+    powers.push(x.to_vec());
+    for k in 2..=s {
+        let mut next = vec![0.0; nn];
+        dense::matmul(n, &powers[k - 1], x, &mut next);
+        powers.push(next);
+    }
+    // 1/j! for j = 0..=degree.
+    let mut coef = vec![1.0f64; degree + 1];
+    for j in 1..=degree {
+        coef[j] = coef[j - 1] / j as f64;
+    }
+    // The block of terms j = k s .. k s + s − 1 (those ≤ degree), divided by
+    // X^{k s}: Σᵢ coef[k s + i] Xⁱ.
+    let block = |k: usize, out: &mut [f64]| {
+        out.fill(0.0);
+        for (i, power) in powers.iter().enumerate().take(s) {
+            let j = k * s + i;
+            if j > degree {
+                break;
+            }
+            for (o, p) in out.iter_mut().zip(power) {
+                *o += coef[j] * p;
+            }
+        }
+    };
+    let blocks = degree / s;
+    let mut acc = vec![0.0; nn];
+    block(blocks, &mut acc);
+    let mut prod = vec![0.0; nn];
+    let mut b = vec![0.0; nn];
+    for k in (0..blocks).rev() {
+        dense::matmul(n, &acc, &powers[s], &mut prod);
+        block(k, &mut b);
+        for ((a, p), c) in acc.iter_mut().zip(&prod).zip(&b) {
+            *a = p + c;
+        }
+    }
+    acc
 }
 
 #[cfg(test)]
