@@ -291,6 +291,36 @@ mod tests {
     }
 
     #[test]
+    fn paterson_stockmeyer_is_the_taylor_sum() {
+        // A 5 × 5 matrix of ∞-norm 1/4, each degree against the sum term by term.
+        let n = 5;
+        let x: Vec<f64> = (0..n * n)
+            .map(|k| ((k * 37 % 11) as f64 - 5.0) / (5.0 * 5.0 * 4.0))
+            .collect();
+        for degree in [0, 1, 2, 3, 7, 13, 20] {
+            let mut want = vec![0.0; n * n];
+            let mut term = vec![0.0; n * n];
+            for i in 0..n {
+                term[i * n + i] = 1.0;
+            }
+            for j in 0..=degree {
+                if j > 0 {
+                    let mut next = vec![0.0; n * n];
+                    dense::matmul(n, &term, &x, &mut next);
+                    term = next.iter().map(|v| v / j as f64).collect();
+                }
+                for (w, t) in want.iter_mut().zip(&term) {
+                    *w += t;
+                }
+            }
+            let got = paterson_stockmeyer(n, &x, degree);
+            for (g, w) in got.iter().zip(&want) {
+                assert!((g - w).abs() <= 1e-15, "degree {degree}: {g} vs {w}");
+            }
+        }
+    }
+
+    #[test]
     fn first_order_lag_has_its_closed_form() {
         // ẋ = −a x + u, q white: E x²(t) = q (1 − e^{−2at}) / (2a).
         let a = 1.7;
