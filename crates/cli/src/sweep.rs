@@ -15,7 +15,7 @@ use anacomp_scaling::{
     apply_settings, apply_settings_to_netlist, forward, GainRule, MaxValues, PotSheet,
 };
 use anacomp_shard::Command;
-use anacomp_stats::{output_stats, PointResult, PointRow, StatsRequest, SweepPoints};
+use anacomp_stats::{output_stats_fine, PointResult, PointRow, StatsRequest, SweepPoints};
 use clap::Args;
 use serde::{Deserialize, Serialize};
 
@@ -319,9 +319,10 @@ pub fn main(a: SweepArgs) -> anyhow::Result<ExitCode> {
                     }
                 }
             }
+            // The table reports no error estimate, so none is computed.
             let res = match file {
-                Some(f) => output_stats(&reload(&b.patch, f)?, &req)?,
-                None => output_stats(point_net, &req)?,
+                Some(f) => output_stats_fine(&reload(&b.patch, f)?, &req)?,
+                None => output_stats_fine(point_net, &req)?,
             };
             Ok(res.into_iter().map(PointRow::from).collect())
         };

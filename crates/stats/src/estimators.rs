@@ -202,6 +202,62 @@ pub fn output_stats(net: &Netlist, req: &StatsRequest) -> Result<Vec<OutputStats
     Ok(res)
 }
 
+/// [`output_stats`] without the error estimates that cost work of their
+/// own, for a caller that reports none (a sweep's table): the exact
+/// estimator's second computation, the Lyapunov equation's and the
+/// adjoint's runs at twice the step are not made, and `error_estimate` is
+/// NaN. The mean squares, σ and 3σ are those of [`output_stats`], bit for
+/// bit. Monte Carlo and statistical linearization get their estimates from
+/// the same work and keep them.
+pub fn output_stats_fine(
+    net: &Netlist,
+    req: &StatsRequest,
+) -> Result<Vec<OutputStats>, StatsError> {
+    check_budget(net, req)?;
+    let q = intensity(net, req)?;
+    let t2m = req.t2 * net.run.time_scale;
+    let dt = anacomp_run::positive("dt", req.dt.unwrap_or(net.run.dt()))?;
+    let res = match req.estimator {
+        Estimator::Exact => {
+            let exact = exact_model(net, req)?;
+            let ms = exact.mean_square_alone(q, t2m);
+            req.outputs
+                .iter()
+                .zip(ms)
+                .map(|(o, m)| finish(net, o, Estimator::Exact, m, f64::NAN, None))
+                .collect()
+        }
+        Estimator::Lyapunov if !req.linearize => {
+            let mut model = linear_model(net, req)?;
+            let fine =
+                lyapunov(&mut model, q, t2m, dt).map_err(|e| name_output(e, &req.outputs))?;
+            req.outputs
+                .iter()
+                .zip(fine)
+                .map(|(o, m)| finish(net, o, Estimator::Lyapunov, m, f64::NAN, None))
+                .collect()
+        }
+        Estimator::Adjoint => req
+            .outputs
+            .iter()
+            .map(|o| adjoint_output_stats_fine(net, req, o).map(|(st, _)| st))
+            .collect::<Result<Vec<_>, _>>()?,
+        Estimator::Lyapunov | Estimator::MonteCarlo | Estimator::StatisticalLinearization => {
+            return output_stats(net, req)
+        }
+    };
+    for r in &res {
+        if !r.mean_square.is_finite() {
+            return Err(StatsError::NonFinite {
+                output: r.output.clone(),
+                method: r.estimator.name().to_string(),
+                value: r.mean_square,
+            });
+        }
+    }
+    Ok(res)
+}
+
 fn output_stats_unchecked(
     net: &Netlist,
     req: &StatsRequest,
@@ -246,6 +302,14 @@ fn output_stats_unchecked(
     }
 }
 
+/// The exact model of the outputs' paths, or why there is none.
+fn exact_model(net: &Netlist, req: &StatsRequest) -> Result<ExactModel, StatsError> {
+    let mut linear = LinearModel::new(net, &req.input, &req.outputs)?;
+    ExactModel::new(&mut linear)
+        .map_err(|e| name_output(e, &req.outputs))?
+        .ok_or(StatsError::TimeVarying)
+}
+
 /// The exact estimator's answer for every requested output.
 fn exact_output_stats(
     net: &Netlist,
@@ -253,10 +317,7 @@ fn exact_output_stats(
     q: f64,
     t2m: f64,
 ) -> Result<Vec<OutputStats>, StatsError> {
-    let mut linear = LinearModel::new(net, &req.input, &req.outputs)?;
-    let exact = ExactModel::new(&mut linear)
-        .map_err(|e| name_output(e, &req.outputs))?
-        .ok_or(StatsError::TimeVarying)?;
+    let exact = exact_model(net, req)?;
     let (ms, err) = exact.mean_square(q, t2m);
     Ok(req
         .outputs

@@ -199,6 +199,13 @@ impl ExactModel {
         (ms, err)
     }
 
+    /// [`ExactModel::mean_square`]'s mean squares alone, the same bits,
+    /// without the second computation its rounding estimate costs.
+    pub fn mean_square_alone(&self, q: f64, t2: f64) -> Vec<f64> {
+        let p = self.phi_and_p(q, t2, 0).p;
+        (0..self.c.len()).map(|r| self.quad(&p, r)).collect()
+    }
+
     /// The weighting function of output `r` at τ = 0, Δ, 2Δ, … (machine
     /// time), `samples` values: W(τ) = C e^{Aτ} B, the response at t₂ to an
     /// impulse at t₂ − τ, which is what the adjoint patch traces.

@@ -32,8 +32,8 @@ pub use direct::direct_weighting;
 pub use estimators::{
     adjoint_output_stats, adjoint_output_stats_fine, check_budget, monte_carlo_partial,
     monte_carlo_sums, monte_carlo_sums_at, monte_carlo_sums_by, output_stats, output_stats_along,
-    statistical_linearization, Estimator, MonteCarloSums, OutputStats, OutputSums, StatLinAt,
-    StatsRequest,
+    output_stats_fine, statistical_linearization, Estimator, MonteCarloSums, OutputStats,
+    OutputSums, StatLinAt, StatsRequest,
 };
 pub use exact::ExactModel;
 pub use linear::{
