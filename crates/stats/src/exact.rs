@@ -1,22 +1,42 @@
 //! The exact statistics of a time-invariant linear patch: the covariance at
-//! t₂ by Van Loan's block matrix exponential, and the weighting function at
-//! sample instants by powers of e^{AΔ}. No integration step, so no step
+//! t₂ by the series of Van Loan's block matrix exponential over a short
+//! interval and doublings, and the weighting function at sample instants by
+//! powers of e^{AΔ}. No integration step, so no step
 //! error: what is left is rounding, and the estimate says how much.
 //!
 //! It sits beside [`crate::linear`] (the same extracted model ẋ = Ax + Bu,
 //! y = Cx + Du) and serves the `exact` estimator and the operator's console,
 //! which needs 3σ within 100 ms of a pot change.
 
-use nalgebra::{DMatrix, DVector};
-
+use crate::dense;
 use crate::linear::LinearModel;
 use crate::StatsError;
 
-/// A time-invariant (A, B, C, D), checked once.
+/// The bound on ‖A h‖ (the larger of the 1- and ∞-norms, after balancing)
+/// for the first interval h = t/2^k: the series below then lose at most a
+/// factor e^{1/2} to cancellation, and each term is at most a quarter of
+/// the one before.
+const THETA: f64 = 0.25;
+
+/// The series are cut where the bound on what is left of them falls below
+/// this (relative to Φ, whose norm is at least e^{−1/4}, and to B).
+const TAIL: f64 = 1.0 / (1u64 << 56) as f64;
+
+/// A time-invariant (A, B, C, D), checked once, kept balanced: with D the
+/// powers of two of [`dense::balance`], `a` = D⁻¹ A D, `b` = D⁻¹ B and the
+/// rows of `c` = C D, which leaves every mean square and weighting function
+/// as it was and rounds nothing.
 pub struct ExactModel {
-    a: DMatrix<f64>,
-    b: DVector<f64>,
-    c: DMatrix<f64>,
+    n: usize,
+    a: Vec<f64>,
+    b: Vec<f64>,
+    c: Vec<Vec<f64>>,
+}
+
+/// Φ and P over an interval, row-major n × n.
+struct PhiP {
+    phi: Vec<f64>,
+    p: Vec<f64>,
 }
 
 impl ExactModel {
@@ -33,98 +53,235 @@ impl ExactModel {
                 return Err(StatsError::DirectFeedthrough { output: r, d: *dv });
             }
         }
-        Ok(Some(ExactModel { a, b, c }))
+        let n = a.nrows();
+        let a: Vec<f64> = (0..n * n).map(|k| a[(k / n, k % n)]).collect();
+        let b: Vec<f64> = b.iter().copied().collect();
+        let c: Vec<Vec<f64>> = (0..c.nrows())
+            .map(|r| c.row(r).iter().copied().collect())
+            .collect();
+        Ok(Some(Self::balanced(a, b, c)))
+    }
+
+    fn balanced(mut a: Vec<f64>, mut b: Vec<f64>, mut c: Vec<Vec<f64>>) -> Self {
+        let n = b.len();
+        let d = dense::balance(n, &a);
+        for i in 0..n {
+            for j in 0..n {
+                a[i * n + j] *= d[j] / d[i];
+            }
+            b[i] /= d[i];
+        }
+        for row in &mut c {
+            for (v, di) in row.iter_mut().zip(&d) {
+                *v *= di;
+            }
+        }
+        ExactModel { n, a, b, c }
     }
 
     pub fn n(&self) -> usize {
-        self.a.nrows()
+        self.n
     }
 
-    /// (Φ, P) over a short interval `h`: Φ = e^{Ah} and
-    /// P = ∫₀ʰ e^{Aτ} q B Bᵀ e^{Aᵀτ} dτ, both from one exponential of
-    /// [[−A, qBBᵀ], [0, Aᵀ]] h (Van Loan 1978). Only for ‖A‖h small: the
-    /// −A block grows like e^{|λ|h}, and over a whole record that would
-    /// swamp P in cancellation.
-    fn van_loan(&self, q: f64, h: f64) -> (DMatrix<f64>, DMatrix<f64>) {
-        let n = self.n();
-        let mut m = DMatrix::<f64>::zeros(2 * n, 2 * n);
-        let qbb = (&self.b * self.b.transpose()) * q;
-        for i in 0..n {
-            for j in 0..n {
-                m[(i, j)] = -self.a[(i, j)] * h;
-                m[(i, n + j)] = qbb[(i, j)] * h;
-                m[(n + i, n + j)] = self.a[(j, i)] * h;
+    /// (Φ, P) over a short interval `h` (‖A h‖ ≤ [`THETA`]) by their
+    /// Taylor series, both cut at the same degree J, where the bound
+    /// ‖Ah‖ʲ⁺¹/(j+1)! on what is left falls below [`TAIL`]:
+    /// - Φ = Σ (Ah)ʲ/j!, by Paterson and Stockmeyer's scheme (the powers up
+    ///   to (Ah)ˢ, then Horner in (Ah)ˢ): about 2√J products, not J;
+    /// - P = ∫₀ʰ e^{Aτ} q B Bᵀ e^{Aᵀτ} dτ. The input is one noise
+    ///   generator, so B is one column and e^{Aτ}B = Σ (τ/h)ʲ gⱼ with
+    ///   gⱼ = (Ah)ʲ B / j!, and the integral is P = q h Σᵢⱼ gᵢ gⱼᵀ/(i+j+1):
+    ///   J products of A with a vector and two thin ones, no n × n product.
+    ///   (This is the top right block of Van Loan's exponential of
+    ///   [[−A, qBBᵀ], [0, Aᵀ]] h multiplied out, without forming the −A
+    ///   block, whose growth is what limits h there.)
+    ///
+    /// With `q` = 0 only Φ is computed.
+    fn series(&self, q: f64, h: f64) -> PhiP {
+        let n = self.n;
+        let ah: Vec<f64> = self.a.iter().map(|v| v * h).collect();
+        let norm = dense::norm_inf(n, &ah);
+        // The degree: the first J with ‖Ah‖^(J+1)/(J+1)! ≤ TAIL.
+        let mut degree = 0;
+        let mut bound = norm;
+        while bound > TAIL && degree < 40 {
+            degree += 1;
+            bound *= norm / (degree + 1) as f64;
+        }
+        let phi = paterson_stockmeyer(n, &ah, degree);
+        let mut p = vec![0.0; n * n];
+        if q != 0.0 {
+            // g: (degree + 1) columns of n, column j = (Ah)ʲ B / j!.
+            let cols = degree + 1;
+            let mut g = vec![0.0; n * cols];
+            g[..n].copy_from_slice(&self.b);
+            for j in 1..cols {
+                let (done, next) = g.split_at_mut(j * n);
+                let prev = &done[(j - 1) * n..];
+                let inv = 1.0 / j as f64;
+                for (r, out) in next[..n].iter_mut().enumerate() {
+                    let dot: f64 = ah[r * n..(r + 1) * n]
+                        .iter()
+                        .zip(prev)
+                        .map(|(x, y)| x * y)
+                        .sum();
+                    *out = dot * inv;
+                }
+            }
+            // m = G H with H the Hilbert matrix 1/(i+j+1); P = q h m Gᵀ.
+            let mut m = vec![0.0; n * cols];
+            for r in 0..n {
+                for j in 0..cols {
+                    m[r * cols + j] = (0..cols).map(|i| g[i * n + r] / (i + j + 1) as f64).sum();
+                }
+            }
+            let qh = q * h;
+            for r in 0..n {
+                for c in r..n {
+                    let v: f64 = (0..cols).map(|j| m[r * cols + j] * g[j * n + c]).sum();
+                    p[r * n + c] = qh * v;
+                    p[c * n + r] = qh * v;
+                }
             }
         }
-        let e = m.exp();
-        let phi = e.view((n, n), (n, n)).transpose();
-        let p = &phi * e.view((0, n), (n, n));
-        (phi, p)
+        PhiP { phi, p }
     }
 
-    /// (Φ, P) at machine time `t`: Van Loan over t/2^k with ‖A‖ t/2^k ≤
-    /// 1/2, then k doublings P(2h) = P(h) + Φ(h) P(h) Φ(h)ᵀ, Φ(2h) = Φ(h)²,
-    /// which only add positive terms for a stable A. `extra` halves the
-    /// first interval that many times more (the rounding check).
-    fn phi_and_p(&self, q: f64, t: f64, extra: u32) -> (DMatrix<f64>, DMatrix<f64>) {
-        let norm = (0..self.n())
-            .map(|i| self.a.row(i).iter().map(|v| v.abs()).sum::<f64>())
-            .fold(0.0, f64::max);
+    /// (Φ, P) at machine time `t`: the series over t/2^k with ‖A‖ t/2^k ≤
+    /// [`THETA`], then k doublings P(2h) = P(h) + Φ(h) P(h) Φ(h)ᵀ, Φ(2h) =
+    /// Φ(h)², which only add positive terms for a stable A. `extra` halves
+    /// the first interval that many times more (the rounding check).
+    fn phi_and_p(&self, q: f64, t: f64, extra: u32) -> PhiP {
+        let n = self.n;
+        let norm = dense::norm_1_inf(n, &self.a);
         let mut k = 0;
-        while norm * t / f64::powi(2.0, k as i32) > 0.5 && k < 200 {
+        while norm * t / f64::powi(2.0, k as i32) > THETA && k < 200 {
             k += 1;
         }
         let k = k + extra;
-        let (mut phi, mut p) = self.van_loan(q, t / f64::powi(2.0, k as i32));
-        // The doublings in place: three products a doubling into buffers
-        // kept across them, not six fresh matrices.
-        let n = self.n();
-        let (mut phi_p, mut phi_t, mut phi2) = (
-            DMatrix::<f64>::zeros(n, n),
-            DMatrix::<f64>::zeros(n, n),
-            DMatrix::<f64>::zeros(n, n),
-        );
+        let PhiP { mut phi, mut p } = self.series(q, t / f64::powi(2.0, k as i32));
+        let mut phi_p = vec![0.0; n * n];
+        let mut phi_t = vec![0.0; n * n];
+        let mut phi2 = vec![0.0; n * n];
+        let mut scratch = vec![0.0; n * n];
         for _ in 0..k {
-            phi_p.gemm(1.0, &phi, &p, 0.0);
-            phi.transpose_to(&mut phi_t);
-            p.gemm(1.0, &phi_p, &phi_t, 1.0);
-            phi2.gemm(1.0, &phi, &phi, 0.0);
+            if q != 0.0 {
+                dense::matmul(n, &phi, &p, &mut phi_p);
+                dense::transpose(n, &phi, &mut phi_t);
+                dense::add_symmetric_product(n, &phi_p, &phi_t, &mut p, &mut scratch);
+            }
+            dense::matmul(n, &phi, &phi, &mut phi2);
             std::mem::swap(&mut phi, &mut phi2);
         }
-        // P is symmetric; rounding is not: keep the mean of the two halves.
-        let p = (&p + p.transpose()) * 0.5;
-        (phi, p)
+        PhiP { phi, p }
+    }
+
+    /// c P cᵀ for one output row.
+    fn quad(&self, p: &[f64], r: usize) -> f64 {
+        let n = self.n;
+        let c = &self.c[r];
+        (0..n)
+            .map(|i| c[i] * (0..n).map(|j| p[i * n + j] * c[j]).sum::<f64>())
+            .sum()
     }
 
     /// The output covariance diagonal C P(t₂) Cᵀ (machine units²) for
     /// intensity `q` at machine time `t2`, and a rounding estimate of each:
     /// the difference from the same computed with a first interval half as
-    /// long (one more doubling, a different Padé argument).
+    /// long (one more doubling, a different series argument).
     pub fn mean_square(&self, q: f64, t2: f64) -> (Vec<f64>, Vec<f64>) {
-        let (_, p) = self.phi_and_p(q, t2, 0);
-        let (_, p2) = self.phi_and_p(q, t2, 1);
-        let quad =
-            |p: &DMatrix<f64>, r: usize| (self.c.row(r) * p * self.c.row(r).transpose())[(0, 0)];
-        let ms: Vec<f64> = (0..self.c.nrows()).map(|r| quad(&p, r)).collect();
-        let err = (0..self.c.nrows())
-            .map(|r| (quad(&p2, r) - ms[r]).abs())
+        let p = self.phi_and_p(q, t2, 0).p;
+        let p2 = self.phi_and_p(q, t2, 1).p;
+        let ms: Vec<f64> = (0..self.c.len()).map(|r| self.quad(&p, r)).collect();
+        let err = (0..self.c.len())
+            .map(|r| (self.quad(&p2, r) - ms[r]).abs())
             .collect();
         (ms, err)
+    }
+
+    /// [`ExactModel::mean_square`]'s mean squares alone, the same bits,
+    /// without the second computation its rounding estimate costs.
+    pub fn mean_square_alone(&self, q: f64, t2: f64) -> Vec<f64> {
+        let p = self.phi_and_p(q, t2, 0).p;
+        (0..self.c.len()).map(|r| self.quad(&p, r)).collect()
     }
 
     /// The weighting function of output `r` at τ = 0, Δ, 2Δ, … (machine
     /// time), `samples` values: W(τ) = C e^{Aτ} B, the response at t₂ to an
     /// impulse at t₂ − τ, which is what the adjoint patch traces.
     pub fn weighting(&self, r: usize, delta: f64, samples: usize) -> Vec<f64> {
-        let (step, _) = self.phi_and_p(0.0, delta, 0);
+        let n = self.n;
+        let step = self.phi_and_p(0.0, delta, 0).phi;
         let mut x = self.b.clone();
+        let mut y = vec![0.0; n];
+        let c = &self.c[r];
         let mut out = Vec::with_capacity(samples);
         for _ in 0..samples {
-            out.push((self.c.row(r) * &x)[(0, 0)]);
-            x = &step * x;
+            out.push(c.iter().zip(&x).map(|(a, b)| a * b).sum());
+            for (i, yi) in y.iter_mut().enumerate() {
+                *yi = step[i * n..(i + 1) * n]
+                    .iter()
+                    .zip(&x)
+                    .map(|(a, b)| a * b)
+                    .sum();
+            }
+            std::mem::swap(&mut x, &mut y);
         }
         out
     }
+}
+
+/// Σⱼ₌₀..J Xʲ/j! for n × n `x`, by Paterson and Stockmeyer: with s ≈ √J,
+/// the powers X², …, Xˢ, then Horner in Xˢ over blocks of s terms, each
+/// block a sum of the powers already made (s − 1 + ⌊J/s⌋ products).
+fn paterson_stockmeyer(n: usize, x: &[f64], degree: usize) -> Vec<f64> {
+    let nn = n * n;
+    let s = ((degree as f64).sqrt().ceil() as usize).max(1);
+    // powers[k] = Xᵏ for k = 0..=s.
+    let mut powers: Vec<Vec<f64>> = Vec::with_capacity(s + 1);
+    let mut eye = vec![0.0; nn];
+    for i in 0..n {
+        eye[i * n + i] = 1.0;
+    }
+    powers.push(eye);
+    powers.push(x.to_vec());
+    for k in 2..=s {
+        let mut next = vec![0.0; nn];
+        dense::matmul(n, &powers[k - 1], x, &mut next);
+        powers.push(next);
+    }
+    // 1/j! for j = 0..=degree.
+    let mut coef = vec![1.0f64; degree + 1];
+    for j in 1..=degree {
+        coef[j] = coef[j - 1] / j as f64;
+    }
+    // The block of terms j = k s .. k s + s − 1 (those ≤ degree), divided by
+    // X^{k s}: Σᵢ coef[k s + i] Xⁱ.
+    let block = |k: usize, out: &mut [f64]| {
+        out.fill(0.0);
+        for (i, power) in powers.iter().enumerate().take(s) {
+            let j = k * s + i;
+            if j > degree {
+                break;
+            }
+            for (o, p) in out.iter_mut().zip(power) {
+                *o += coef[j] * p;
+            }
+        }
+    };
+    let blocks = degree / s;
+    let mut acc = vec![0.0; nn];
+    block(blocks, &mut acc);
+    let mut prod = vec![0.0; nn];
+    let mut b = vec![0.0; nn];
+    for k in (0..blocks).rev() {
+        dense::matmul(n, &acc, &powers[s], &mut prod);
+        block(k, &mut b);
+        for ((a, p), c) in acc.iter_mut().zip(&prod).zip(&b) {
+            *a = p + c;
+        }
+    }
+    acc
 }
 
 #[cfg(test)]
@@ -133,10 +290,40 @@ mod tests {
 
     fn model(a: &[f64], b: &[f64], c: &[f64]) -> ExactModel {
         let n = b.len();
-        ExactModel {
-            a: DMatrix::from_row_slice(n, n, a),
-            b: DVector::from_row_slice(b),
-            c: DMatrix::from_row_slice(c.len() / n, n, c),
+        ExactModel::balanced(
+            a.to_vec(),
+            b.to_vec(),
+            c.chunks(n).map(|r| r.to_vec()).collect(),
+        )
+    }
+
+    #[test]
+    fn paterson_stockmeyer_is_the_taylor_sum() {
+        // A 5 × 5 matrix of ∞-norm 1/4, each degree against the sum term by term.
+        let n = 5;
+        let x: Vec<f64> = (0..n * n)
+            .map(|k| ((k * 37 % 11) as f64 - 5.0) / (5.0 * 5.0 * 4.0))
+            .collect();
+        for degree in [0, 1, 2, 3, 7, 13, 20] {
+            let mut want = vec![0.0; n * n];
+            let mut term = vec![0.0; n * n];
+            for i in 0..n {
+                term[i * n + i] = 1.0;
+            }
+            for j in 0..=degree {
+                if j > 0 {
+                    let mut next = vec![0.0; n * n];
+                    dense::matmul(n, &term, &x, &mut next);
+                    term = next.iter().map(|v| v / j as f64).collect();
+                }
+                for (w, t) in want.iter_mut().zip(&term) {
+                    *w += t;
+                }
+            }
+            let got = paterson_stockmeyer(n, &x, degree);
+            for (g, w) in got.iter().zip(&want) {
+                assert!((g - w).abs() <= 1e-15, "degree {degree}: {g} vs {w}");
+            }
         }
     }
 
