@@ -182,6 +182,8 @@ pub struct Program {
     /// nonlinear ops with the rows of their operands, and the cut linear
     /// elements with their rows.
     pub(crate) fast_nl: Columns,
+    /// The fold the fast paths were built from (the folded RK4 rebuilds it).
+    pub(crate) fast_fold: Fold,
 }
 
 /// The columns w of the folded form's x, as the fast paths compute them.
@@ -551,9 +553,31 @@ impl Program {
             fast_derivs: None,
             fast_values: None,
             fast_nl: Columns::default(),
+            fast_fold: Fold::FAST,
         };
+        // The uncut rows where they fit, so a patch whose rows never filled
+        // in computes exactly what it did before cutting existed; else the
+        // cut rows. (Both are the same fold when nothing is cut.)
         if let Some(f) = prog.fold_by(Fold::FAST) {
-            prog.set_fast_paths(&f);
+            let cut = f.columns.len() > f.nl.len();
+            let uncut = if cut {
+                prog.fold_by(Fold::Nonlinear)
+            } else {
+                None
+            };
+            if let Some(u) = uncut {
+                prog.set_fast_paths(&u);
+                if prog.fast_derivs.is_some() && prog.fast_values.is_some() {
+                    prog.fast_fold = Fold::Nonlinear;
+                } else {
+                    prog.fast_derivs = None;
+                    prog.fast_values = None;
+                    prog.fast_nl = Columns::default();
+                    prog.set_fast_paths(&f);
+                }
+            } else {
+                prog.set_fast_paths(&f);
+            }
         }
         prog.check_indices();
         Ok(prog)
@@ -835,7 +859,7 @@ mod fast_path_tests {
     use anacomp_netlist::{validate, ValidateOptions};
 
     /// Figure 16's summers cut out of their readers' rows by `Fold::FAST`.
-    const CUT_FIG16: usize = 8;
+    const CUT_FIG16: usize = 0;
 
     fn compiled(rel: &str) -> Program {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -847,8 +871,8 @@ mod fast_path_tests {
     }
 
     /// The nonlinear bench patches take both folded paths, with their
-    /// multipliers as columns (and, in Figure 16, the summers whose rows
-    /// would fill in): the tape is left for what cannot be folded.
+    /// multipliers as columns (their rows fit uncut, so none is cut): the
+    /// tape is left for what cannot be folded.
     #[test]
     fn multipliers_are_folded_columns() {
         for (rel, muls, cut) in [

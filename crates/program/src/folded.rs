@@ -12,7 +12,6 @@
 
 use crate::compile::{Columns, Program};
 use crate::eval::Rows;
-use crate::linear::Fold;
 
 /// The folded form laid out for RK4. Buffers are [y (n) | 1, u (wu) | w (k)
 /// | extra amplifier outputs]; the first n + wu + k values are x.
@@ -40,7 +39,7 @@ impl Program {
     pub fn folded_rk4(&self) -> Option<FoldedRk4> {
         let derivs = self.fast_derivs.clone()?;
         self.fast_values.as_ref()?;
-        let f = self.fold_by(Fold::FAST)?;
+        let f = self.fold_by(self.fast_fold)?;
         let nl: Vec<u32> = f.columns.iter().map(|c| c.0).collect();
         let (extra, mirrors) = self.watched_rows(&f.rows, &nl, &|_| true)?;
         let rows: Vec<&[(u32, f64)]> = extra
