@@ -96,6 +96,21 @@ fn the_cli_prints_the_exact_estimate_and_refuses_a_time_varying_patch() {
         assert_eq!(r["method"], "exact");
         assert_eq!(r["three_sigma"].as_f64().unwrap(), l.three_sigma);
     }
+    // The table names the method as `--method` takes it.
+    let o = anacomp(&[
+        "stats",
+        "patchboards/er1193-fig16.yaml",
+        "--input",
+        "I",
+        "--output",
+        "BM",
+        "--intensity",
+        "3.141592653589793",
+        "--method",
+        "exact",
+    ]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains(" exact (±"), "{text}");
 
     let dir = tempfile::tempdir().unwrap();
     let tv = dir.path().join("tv.yaml");

@@ -439,7 +439,7 @@ pub fn summary(ctx: &StatsContext, patch: &str, res: &[OutputStats], json: bool)
             eng(r.sigma),
             eng(r.three_sigma),
             r.units.clone(),
-            format!("{:?} ({extra})", r.estimator),
+            format!("{} ({extra})", r.estimator.name()),
         ]);
     }
     s.push_str(&t.render());
@@ -460,8 +460,10 @@ fn along_table(ctx: &StatsContext, times: &[f64], rows: &[Vec<OutputStats>], jso
         );
     }
     let mut s = format!(
-        "{} — statistics along the run for white noise at {} ({:?})\n",
-        ctx.title, ctx.query.input, ctx.query.estimator
+        "{} — statistics along the run for white noise at {} ({})\n",
+        ctx.title,
+        ctx.query.input,
+        ctx.query.estimator.name()
     );
     let mc = ctx.query.estimator == Estimator::MonteCarlo;
     let mut head = vec![("t2 (s)".to_string(), Align::Right)];
@@ -549,8 +551,8 @@ fn along_plots(
         };
         let label = format!("3σ {o} ({units})");
         let title = format!(
-            "3σ {o} along the run ({:?}) — {}",
-            ctx.query.estimator,
+            "3σ {o} along the run ({}) — {}",
+            ctx.query.estimator.name(),
             ctx.title.split(':').next().unwrap_or(&ctx.title).trim()
         );
         anacomp_recorder::write_xy_plot(
