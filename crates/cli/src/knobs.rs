@@ -8,7 +8,9 @@ use std::path::{Path, PathBuf};
 
 use anacomp_netlist::{validate, Netlist, Part, ValidateOptions};
 use anacomp_patch::{PatchFile, Sp};
-use anacomp_scaling::{apply_settings, forward, Coefficients, GainRule, MaxValues, PotSheet};
+use anacomp_scaling::{
+    apply_settings, apply_settings_to_netlist, forward, Coefficients, GainRule, MaxValues, PotSheet,
+};
 
 use crate::common::{self, InputError};
 use crate::sheets::{self, PatchSheets, Sheets};
@@ -162,9 +164,13 @@ impl Knobs {
         matches!(self.knobs[index], Knob::Pot(_))
     }
 
-    /// The patch with every parameter set to `vals` (in the order of the names).
+    /// The patch with every parameter set to `vals` (in the order of the
+    /// names): the settings written into a copy of `net`, or, where the
+    /// patch file's validation must judge a setting, the file edited and
+    /// validated again (as `anacomp sweep` does a point).
     pub fn netlist_at(&self, net: &Netlist, vals: &[f64]) -> anyhow::Result<Netlist> {
-        let mut file: PatchFile = self.base.clone();
+        let mut point = net.clone();
+        let mut file: Option<PatchFile> = None;
         if let Some(f) = &self.forward {
             let mut c = f.coeffs.clone();
             let mut any = false;
@@ -185,7 +191,9 @@ impl Knobs {
                         u.needed_gain
                     );
                 }
-                file = apply_settings(&file, net, &res)?.0;
+                if apply_settings_to_netlist(&mut point, &res).is_none() {
+                    file = Some(apply_settings(&self.base, net, &res)?.0);
+                }
             }
         }
         for (k, v) in self.knobs.iter().zip(vals) {
@@ -193,10 +201,18 @@ impl Knobs {
                 if !(0.0..=1.0).contains(v) {
                     anyhow::bail!("pot setting {v} is outside [0, 1]");
                 }
-                file.elements.value[*i].value.setting = Some(Sp::new(*v));
+                if let Part::Pot { setting, .. } = &mut point.elements[*i].part {
+                    *setting = *v;
+                }
+                if let Some(f) = &mut file {
+                    f.elements.value[*i].value.setting = Some(Sp::new(*v));
+                }
             }
         }
-        reload(&file)
+        match file {
+            Some(f) => reload(&f),
+            None => Ok(point),
+        }
     }
 }
 
