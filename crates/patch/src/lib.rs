@@ -10,12 +10,14 @@ mod load;
 mod machine;
 mod model;
 pub mod spelling;
+mod stream;
 mod variant;
 mod yaml;
 
 pub use diagnostic::{Diagnostic, Loc, Severity, SourceFile};
 pub use load::{
-    load_file, load_str, max_patch_bytes, to_yaml, LoadError, ParseError, Patch, MAX_PATCH_BYTES,
+    load_file, load_str, load_str_fast, load_str_general, max_patch_bytes, to_yaml, LoadError,
+    ParseError, Patch, MAX_PATCH_BYTES,
 };
 pub use machine::{MachineProfile, PRESETS};
 pub use model::*;

@@ -146,7 +146,32 @@ pub fn load_file(path: &Path) -> Result<Patch, LoadError> {
 }
 
 /// Parses patch text; `name` is used in diagnostics.
+///
+/// A patch in the plain style of the shipped boards is read by the fast
+/// path ([`crate::stream`]); anything it does not read the same way as the
+/// general loader, every file with an error included, goes to
+/// [`load_str_general`], whose diagnostics are the ones the user sees.
 pub fn load_str(name: &str, text: &str) -> Result<Patch, LoadError> {
+    load_str_fast(name, text).map_or_else(|| load_str_general(name, text), Ok)
+}
+
+/// The fast path alone: the patch, or `None` where it leaves the text to
+/// the general loader. Public for the test that holds the two loaders equal.
+#[doc(hidden)]
+pub fn load_str_fast(name: &str, text: &str) -> Option<Patch> {
+    if text.len() as u64 > max_patch_bytes() {
+        return None;
+    }
+    let file = crate::stream::from_str::<PatchFile>(text).ok()?;
+    Some(Patch {
+        source: SourceFile::new(name, text),
+        file,
+    })
+}
+
+/// Parses patch text with serde-saphyr alone: the loader behind every
+/// diagnostic, and the reference the fast path is tested against.
+pub fn load_str_general(name: &str, text: &str) -> Result<Patch, LoadError> {
     let file = SourceFile::new(name, text);
     let fail = |diagnostic: Diagnostic| LoadError::parse(file.clone(), diagnostic);
     let limit = max_patch_bytes();

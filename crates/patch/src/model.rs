@@ -31,7 +31,35 @@ impl<T> Sp<T> {
 
 impl<'de, T: Deserialize<'de>> Deserialize<'de> for Sp<T> {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        let s = serde_saphyr::Spanned::<T>::deserialize(d)?;
+        // Both loaders are asked by the same name: the fast one
+        // (crate::stream) answers with a map of the location and the value,
+        // serde-saphyr with a newtype that its own `Spanned` reads.
+        d.deserialize_newtype_struct(crate::stream::SPANNED, SpVisitor(std::marker::PhantomData))
+    }
+}
+
+struct SpVisitor<T>(std::marker::PhantomData<T>);
+
+impl<'de, T: Deserialize<'de>> serde::de::Visitor<'de> for SpVisitor<T> {
+    type Value = Sp<T>;
+
+    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str("a value with its location")
+    }
+
+    fn visit_map<A: serde::de::MapAccess<'de>>(self, mut map: A) -> Result<Sp<T>, A::Error> {
+        let missing = || serde::de::Error::custom("a spanned value without its parts");
+        map.next_key::<serde::de::IgnoredAny>()?
+            .ok_or_else(missing)?;
+        let loc = crate::stream::unpack(map.next_value::<u64>()?);
+        map.next_key::<serde::de::IgnoredAny>()?
+            .ok_or_else(missing)?;
+        let value = map.next_value::<T>()?;
+        Ok(Sp { value, loc })
+    }
+
+    fn visit_newtype_struct<D: Deserializer<'de>>(self, d: D) -> Result<Sp<T>, D::Error> {
+        let s = serde_saphyr::Spanned::<T>::deserialize(Renamed(d))?;
         Ok(Sp {
             value: s.value,
             loc: Loc {
@@ -39,6 +67,31 @@ impl<'de, T: Deserialize<'de>> Deserialize<'de> for Sp<T> {
                 col: s.referenced.column() as u32,
             },
         })
+    }
+}
+
+/// Hands serde-saphyr's spanned-value deserializer back to its own
+/// `Spanned`, which asks for the newtype again.
+struct Renamed<D>(D);
+
+impl<'de, D: Deserializer<'de>> Deserializer<'de> for Renamed<D> {
+    type Error = D::Error;
+
+    fn deserialize_newtype_struct<V: serde::de::Visitor<'de>>(
+        self,
+        _name: &'static str,
+        v: V,
+    ) -> Result<V::Value, D::Error> {
+        v.visit_newtype_struct(self.0)
+    }
+
+    fn deserialize_any<V: serde::de::Visitor<'de>>(self, v: V) -> Result<V::Value, D::Error> {
+        self.0.deserialize_any(v)
+    }
+
+    serde::forward_to_deserialize_any! {
+        bool i8 i16 i32 i64 i128 u8 u16 u32 u64 u128 f32 f64 char str string bytes byte_buf
+        option unit unit_struct seq tuple tuple_struct map struct enum identifier ignored_any
     }
 }
 
