@@ -82,14 +82,16 @@ impl Diagnostic {
 }
 
 /// The text of a patch file with its name, kept so diagnostics can quote it.
+/// The text is shared: the patch, its netlist and every variant hold the
+/// same copy (a generated patch may be tens of megabytes).
 #[derive(Debug, Clone)]
 pub struct SourceFile {
     pub name: String,
-    pub text: String,
+    pub text: std::sync::Arc<str>,
 }
 
 impl SourceFile {
-    pub fn new(name: impl Into<String>, text: impl Into<String>) -> Self {
+    pub fn new(name: impl Into<String>, text: impl Into<std::sync::Arc<str>>) -> Self {
         SourceFile {
             name: name.into(),
             text: text.into(),
