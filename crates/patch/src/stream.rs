@@ -94,11 +94,15 @@ fn is_null(value: &str) -> bool {
 
 /// A plain decimal float in the forms `1`, `-1.5`, `+.5`, `5.`, `1e-3`: the
 /// forms on which Rust's parser and YAML's agree. Others (`1_000`, `0x10`,
-/// `.inf`) are left to the general loader.
+/// `.inf`, `010`) are left to the general loader.
 fn plain_decimal(s: &str) -> bool {
     let b = s.as_bytes();
     let mut i = usize::from(matches!(b.first(), Some(b'+' | b'-')));
     let int = b[i..].iter().take_while(|c| c.is_ascii_digit()).count();
+    // `010` is 8 under YAML 1.1's octal, which serde-saphyr can be set to read.
+    if int > 1 && b[i] == b'0' {
+        return false;
+    }
     i += int;
     let mut frac = 0;
     if b.get(i) == Some(&b'.') {
@@ -234,9 +238,10 @@ impl<'de, 'a> de::Deserializer<'de> for &mut Events<'a> {
         if !s.plain || !plain_decimal(&s.value) {
             return give_up("not a plain decimal number");
         }
+        // `1e999` overflows: serde-saphyr refuses it for a typed float.
         match s.value.parse::<f64>() {
-            Ok(x) => v.visit_f64(x),
-            Err(_) => give_up("not a number"),
+            Ok(x) if x.is_finite() => v.visit_f64(x),
+            _ => give_up("not a finite number"),
         }
     }
 
@@ -452,7 +457,7 @@ mod tests {
 
     #[test]
     fn numbers_it_reads_and_those_it_leaves() {
-        for s in ["1", "-1.5", "+.5", "5.", "1e-3", "1E3", "01", "0.25"] {
+        for s in ["1", "-1.5", "+.5", "5.", "1e-3", "1E3", "0.25", "-0", "0"] {
             assert!(plain_decimal(s), "{s}");
         }
         for s in [
