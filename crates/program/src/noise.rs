@@ -3,6 +3,16 @@
 //! Each noise value is a pure function of (seed, tick), so a run is
 //! reproducible whatever the integration method or step, and a Monte Carlo
 //! sweep gives the same samples however it is split across threads.
+//!
+//! The values are also the same bits on every machine: Box–Muller's
+//! logarithm and cosine are written here in plain IEEE double arithmetic
+//! (additions, multiplications, one division and one square root, no fused
+//! multiply-add, no C library), and Rust never contracts `a * b + c` into a
+//! fused multiply-add, so any x86-64 or aarch64 processor, with or without
+//! AVX, computes the same numbers. The platform's `ln` and `cos`, used until
+//! December 2026, are not specified to the last bit and differ between C
+//! libraries; the values here are within a few units in the last place of
+//! what glibc's gave (docs/performance.md, "Monte Carlo, batched").
 
 /// SplitMix64: a well-mixed 64-bit hash; two rounds decorrelate nearby counters.
 fn mix(mut z: u64) -> u64 {
@@ -13,8 +23,153 @@ fn mix(mut z: u64) -> u64 {
 }
 
 fn unit_open(bits: u64) -> f64 {
-    // 53 random bits, shifted into (0, 1): never 0, so ln() is finite.
+    // 53 random bits, shifted into (0, 1]: never 0, so ln() is finite. (The
+    // top values, (k + 0.5) for k ≥ 2⁵², round to even, so 1 itself occurs.)
     ((bits >> 11) as f64 + 0.5) * (1.0 / (1u64 << 53) as f64)
+}
+
+/// (a·b rounded, the rounding error): Dekker's exact product, with
+/// Veltkamp's split instead of a fused multiply-add (which would differ
+/// between machines that have one and machines that do not).
+#[inline(always)]
+fn two_prod(a: f64, b: f64) -> (f64, f64) {
+    const SPLIT: f64 = 134_217_729.0; // 2²⁷ + 1
+    let split = |x: f64| {
+        let c = SPLIT * x;
+        let hi = c - (c - x);
+        (hi, x - hi)
+    };
+    let p = a * b;
+    let ((ah, al), (bh, bl)) = (split(a), split(b));
+    (p, ((ah * bh - p) + ah * bl + al * bh) + al * bl)
+}
+
+/// 1.5·2⁵²: adding it rounds a number of magnitude < 2⁵¹ to an integer,
+/// which its low mantissa bits then hold.
+const ROUND_MAGIC: f64 = 6_755_399_441_055_744.0;
+
+/// ln 2 in two parts: `LN2_HI` has 41 significant bits, so k·`LN2_HI` is
+/// exact for |k| < 2¹²; `LN2_LO` = ln 2 − `LN2_HI` rounded.
+const LN2_HI: f64 = f64::from_bits(0x3FE6_2E42_FEFA_3000);
+const LN2_LO: f64 = 2.823_529_056_303_157_7e-13;
+/// The bits of √½ rounded: the mantissa is reduced to [√½, √2).
+const SQRT_HALF_BITS: u64 = 0x3FE6_A09E_667F_3BCD;
+/// 2/(2j + 1), j = 1…10: ln(1 + f) = 2 atanh s with s = f/(2 + f),
+/// = 2s + s·Σ (2/(2j+1)) s²ʲ; |s| ≤ 0.1716, so the first omitted term is
+/// below 10⁻¹⁸ of the result.
+const LN_SERIES: [f64; 10] = [
+    2.0 / 3.0,
+    2.0 / 5.0,
+    2.0 / 7.0,
+    2.0 / 9.0,
+    2.0 / 11.0,
+    2.0 / 13.0,
+    2.0 / 15.0,
+    2.0 / 17.0,
+    2.0 / 19.0,
+    2.0 / 21.0,
+];
+
+/// Horner's rule, highest coefficient last in `c`.
+#[inline(always)]
+fn horner<const N: usize>(z: f64, c: &[f64; N]) -> f64 {
+    let mut p = c[N - 1];
+    for &a in c[..N - 1].iter().rev() {
+        p = a + z * p;
+    }
+    p
+}
+
+/// ln u for positive normal u (Box–Muller's u₁ ∈ [2⁻⁵⁴, 1]), to within
+/// 0.62 units in the last place of the exact value (measured there, see the
+/// tests; the nearest double in 99.7 % of cases), with no branch, so a
+/// block of them vectorises. u = 2ᵏ·m with m ∈ [√½, √2) by bit operations;
+/// ln u = k·ln 2 + ln(1 + f), f = m − 1 (exact); ln(1 + f) = f − f²/2 +
+/// s·(f²/2 + R(s²)) with s = f/(2 + f), which is the atanh series. The
+/// leading terms k·ln 2 + f − f²/2 are summed exactly (f² by an exact
+/// product, then two error-free sums), so the only large rounding is the
+/// last one.
+#[inline(always)]
+pub(crate) fn ln_positive(u: f64) -> f64 {
+    let ix = u.to_bits().wrapping_sub(SQRT_HALF_BITS);
+    // k in 12-bit two's complement, biased to k + 2048, then made a double
+    // by the 2⁵² trick (no 64-bit integer conversion, which SSE2 and AVX2
+    // lack).
+    let kb = ((ix >> 52) ^ 0x800) & 0xFFF;
+    let k = f64::from_bits(0x4330_0000_0000_0000 | kb) - (4_503_599_627_370_496.0 + 2048.0);
+    let m = f64::from_bits((ix & 0x000F_FFFF_FFFF_FFFF).wrapping_add(SQRT_HALF_BITS));
+    let f = m - 1.0;
+    let s = f / (2.0 + f);
+    let z = s * s;
+    let r = z * horner(z, &LN_SERIES);
+    let (qh, ql) = two_prod(f, f);
+    let (hh, hl) = (0.5 * qh, 0.5 * ql);
+    // f − hh, exactly (|f| > |hh|).
+    let s1 = f - hh;
+    let e1 = (f - s1) - hh;
+    // k·ln2_hi + s1, exactly (|k·ln2_hi| ≥ |s1| or k = 0).
+    let a = k * LN2_HI;
+    let s2 = a + s1;
+    let e2 = (a - s2) + s1;
+    s2 + (e2 + ((e1 - hl) + (s * (hh + r) + k * LN2_LO)))
+}
+
+/// π/2 in two parts, and the Taylor coefficients of sin(πr/2) in r
+/// (r³ … r¹⁷; the first omitted term is below 10⁻¹⁹ for |r| ≤ ½).
+const S1_HI: f64 = 1.570_796_326_794_896_6;
+const S1_LO: f64 = 6.123_233_995_736_766e-17;
+const SIN_SERIES: [f64; 8] = [
+    -0.645_964_097_506_246_3,
+    0.079_692_626_246_167_05,
+    -0.004_681_754_135_318_688,
+    0.000_160_441_184_787_359_83,
+    -3.598_843_235_212_085e-6,
+    5.692_172_921_967_927e-8,
+    -6.688_035_109_811_468e-10,
+    6.066_935_731_106_195_5e-12,
+];
+/// (π/2)²/2 in two parts, and the Taylor coefficients of cos(πr/2) in r
+/// (r⁴ … r¹⁸; the first omitted term is below 10⁻²⁰).
+const C2_HI: f64 = 1.233_700_550_136_169_7;
+const C2_LO: f64 = 7.831_619_385_924_639e-17;
+const COS_SERIES: [f64; 8] = [
+    0.253_669_507_901_048_03,
+    -0.020_863_480_763_352_96,
+    0.000_919_260_274_839_426_6,
+    -2.520_204_237_306_060_7e-5,
+    4.710_874_778_818_172e-7,
+    -6.386_603_083_791_852e-9,
+    6.565_963_114_979_473e-11,
+    -5.294_400_200_734_623e-13,
+];
+
+/// cos(2πu) for |u| ≤ 2⁵⁰ (Box–Muller's u₂ ∈ (0, 1]), to within 0.75
+/// units in the last place of the exact value (measured on (0, 1]; the
+/// nearest double in 99 % of cases), with no branch. The angle
+/// is reduced by quarter turns exactly, in u, not in radians: 4u = q + r
+/// with q an integer and |r| ≤ ½ (both exact), then cos 2πu is ±cos(πr/2)
+/// or ±sin(πr/2) by q mod 4, each a Taylor polynomial in r whose leading
+/// terms are summed exactly. So cos(2πu) is accurate even where it is
+/// near zero, unlike cos of the rounded angle 2π·u.
+#[inline(always)]
+pub(crate) fn cos_turns(u: f64) -> f64 {
+    let v = 4.0 * u;
+    let t = v + ROUND_MAGIC;
+    let q = t.to_bits();
+    let r = v - (t - ROUND_MAGIC);
+    let (zh, zl) = two_prod(r, r);
+    // sin(πr/2) = (π/2)·r + r·z·P(z)
+    let (ph, pl) = two_prod(S1_HI, r);
+    let sin = ph + (pl + (S1_LO * r + r * zh * horner(zh, &SIN_SERIES)));
+    // cos(πr/2) = 1 − C2·z + z²·Q(z)
+    let (th, tl) = two_prod(C2_HI, zh);
+    let c1 = 1.0 - th;
+    let e = (1.0 - c1) - th;
+    let cos = c1 + ((e - (tl + (C2_HI * zl + C2_LO * zh))) + zh * zh * horner(zh, &COS_SERIES));
+    // q mod 4 = 0: cos, 1: −sin, 2: −cos, 3: sin; selected with masks.
+    let odd = (q & 1).wrapping_neg();
+    let neg = ((q.wrapping_add(1) >> 1) & 1) << 63;
+    f64::from_bits(((sin.to_bits() & odd) | (cos.to_bits() & !odd)) ^ neg)
 }
 
 /// A standard normal number for (seed, tick), by Box–Muller.
@@ -22,16 +177,15 @@ pub fn gaussian(seed: u64, tick: u64) -> f64 {
     let h = mix(seed ^ mix(tick));
     let u1 = unit_open(h);
     let u2 = unit_open(mix(h));
-    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+    (-2.0 * ln_positive(u1)).sqrt() * cos_turns(u2)
 }
 
 /// `out[i] = gaussian(seed, tick0 + i)`: a block of one generator's
 /// numbers, the same values as drawn one by one. Each step of Box–Muller
 /// runs over the whole block before the next (the hashes, the logarithms,
-/// the cosines, then the square roots and products, which vectorise), so no
-/// step waits on the one before. The logarithm and the cosine are the
-/// platform's and cost most of it (docs/performance.md, "Monte Carlo,
-/// batched").
+/// the cosines, then the square roots and products), so no step waits on
+/// the one before, and all but the hashes vectorise (they are branch-free
+/// polynomials; docs/performance.md, "Monte Carlo, batched").
 pub fn gaussian_block(seed: u64, tick0: u64, out: &mut [f64]) {
     const CHUNK: usize = 64;
     let mut u1 = [0.0f64; CHUNK];
@@ -45,14 +199,8 @@ pub fn gaussian_block(seed: u64, tick0: u64, out: &mut [f64]) {
             *a = unit_open(h);
             *b = unit_open(mix(h));
         }
-        for a in u1.iter_mut() {
-            *a = a.ln();
-        }
-        for b in u2.iter_mut() {
-            *b = (std::f64::consts::TAU * *b).cos();
-        }
-        for ((o, &l), &c) in block.iter_mut().zip(u1.iter()).zip(u2.iter()) {
-            *o = (-2.0 * l).sqrt() * c;
+        for ((o, &a), &b) in block.iter_mut().zip(u1.iter()).zip(u2.iter()) {
+            *o = (-2.0 * ln_positive(a)).sqrt() * cos_turns(b);
         }
     }
 }
@@ -84,6 +232,252 @@ impl crate::Program {
 mod tests {
     use super::*;
 
+    /// A double-double number hi + lo, |lo| ≤ ulp(hi)/2: the tests'
+    /// reference arithmetic, about 2⁻¹⁰⁴ relative.
+    #[derive(Clone, Copy, Debug)]
+    struct Dd(f64, f64);
+
+    fn two_sum(a: f64, b: f64) -> (f64, f64) {
+        let s = a + b;
+        let bb = s - a;
+        (s, (a - (s - bb)) + (b - bb))
+    }
+
+    fn norm(h: f64, l: f64) -> Dd {
+        let s = h + l;
+        Dd(s, l - (s - h))
+    }
+
+    fn add(x: Dd, y: Dd) -> Dd {
+        let (s, e) = two_sum(x.0, y.0);
+        let (t, f) = two_sum(x.1, y.1);
+        let (s, e) = {
+            let d = norm(s, e + t);
+            (d.0, d.1)
+        };
+        norm(s, e + f)
+    }
+
+    fn mul(x: Dd, y: Dd) -> Dd {
+        let (p, e) = two_prod(x.0, y.0);
+        norm(p, e + (x.0 * y.1 + x.1 * y.0))
+    }
+
+    fn div(x: Dd, y: Dd) -> Dd {
+        let q1 = x.0 / y.0;
+        let r = add(x, mul(Dd(-q1, 0.0), y));
+        let q2 = r.0 / y.0;
+        let r = add(r, mul(Dd(-q2, 0.0), y));
+        let q3 = r.0 / y.0;
+        add(norm(q1, q2), Dd(q3, 0.0))
+    }
+
+    const LN2: Dd = Dd(std::f64::consts::LN_2, 2.319_046_813_846_299_6e-17);
+    const HALF_PI: Dd = Dd(std::f64::consts::FRAC_PI_2, 6.123_233_995_736_766e-17);
+
+    /// ln u in double-double: u = 2ᵉ·m, m ∈ [√½, √2) found by
+    /// comparison, then 2 atanh(f/(2+f)) summed to 17 terms.
+    fn ref_ln(u: f64) -> Dd {
+        let b = u.to_bits();
+        let mut e = ((b >> 52) as i64) - 1023;
+        let mut m = f64::from_bits((b & 0x000F_FFFF_FFFF_FFFF) | 0x3FF0_0000_0000_0000);
+        if m > std::f64::consts::SQRT_2 {
+            m *= 0.5;
+            e += 1;
+        }
+        let f = Dd(m - 1.0, 0.0);
+        let (h, l) = two_sum(2.0, f.0);
+        let s = div(f, Dd(h, l));
+        let z = mul(s, s);
+        // Σ z^j/(2j + 1) by Horner, j ≤ 16: z ≤ 0.0295, so the first
+        // omitted term is below 2⁻⁸⁰ of the sum.
+        static INV_ODD: std::sync::OnceLock<Vec<Dd>> = std::sync::OnceLock::new();
+        let inv = INV_ODD.get_or_init(|| {
+            (0..=16)
+                .map(|j| div(Dd(1.0, 0.0), Dd((2 * j + 1) as f64, 0.0)))
+                .collect()
+        });
+        let mut sum = Dd(0.0, 0.0);
+        for &c in inv.iter().rev() {
+            sum = add(mul(sum, z), c);
+        }
+        add(
+            mul(Dd(e as f64, 0.0), LN2),
+            mul(Dd(2.0 * s.0, 2.0 * s.1), sum),
+        )
+    }
+
+    /// cos 2πu in double-double: 4u = q + r by `round`, then the Taylor
+    /// series of sin and cos at πr/2 to 12 terms each (the first omitted
+    /// is below 2⁻⁷⁸).
+    fn ref_cos_turns(u: f64) -> Dd {
+        let v = 4.0 * u;
+        let q = v.round();
+        let r = v - q;
+        let x = mul(HALF_PI, Dd(r, 0.0));
+        let x2 = mul(x, x);
+        // 1/(−n(n+1)) and 1/(−n(n−1)), n = 2j: the ratios of the terms.
+        static RATIOS: std::sync::OnceLock<Vec<(Dd, Dd)>> = std::sync::OnceLock::new();
+        let ratios = RATIOS.get_or_init(|| {
+            (1..12)
+                .map(|j| {
+                    let n = (2 * j) as f64;
+                    let one = Dd(1.0, 0.0);
+                    (
+                        div(one, Dd(-n * (n + 1.0), 0.0)),
+                        div(one, Dd(-n * (n - 1.0), 0.0)),
+                    )
+                })
+                .collect()
+        });
+        let (mut s, mut st) = (Dd(1.0, 0.0), Dd(1.0, 0.0));
+        let (mut c, mut ct) = (Dd(1.0, 0.0), Dd(1.0, 0.0));
+        for &(rs, rc) in ratios {
+            st = mul(mul(st, x2), rs);
+            ct = mul(mul(ct, x2), rc);
+            s = add(s, st);
+            c = add(c, ct);
+        }
+        let s = mul(x, s);
+        let neg = |d: Dd| Dd(-d.0, -d.1);
+        match (q as i64).rem_euclid(4) {
+            0 => c,
+            1 => neg(s),
+            2 => neg(c),
+            _ => s,
+        }
+    }
+
+    /// |got − exact| in units in the last place of the exact value.
+    fn ulps(got: f64, exact: Dd) -> f64 {
+        if exact.0 == 0.0 {
+            return if got == 0.0 { 0.0 } else { f64::INFINITY };
+        }
+        let e = ((exact.0.abs().to_bits() >> 52) as i32) - 1023 - 52;
+        (((got - exact.0) - exact.1) / 2f64.powi(e)).abs()
+    }
+
+    /// The points: the generator's own u (2¹⁹ of them), 2¹⁹ spread
+    /// evenly in log₂ u over [2⁻⁵⁴, 1], 2¹³ on either side of each
+    /// eighth turn (2⁻⁵³ to 2⁻⁴ away), and the ends and the reduction's
+    /// edges.
+    fn points() -> Vec<f64> {
+        let mut p: Vec<f64> = (0..1u64 << 19).map(|i| unit_open(mix(i))).collect();
+        let n = 1 << 19;
+        p.extend((0..n).map(|i| (-54.0 * (i as f64 + 0.5) / n as f64).exp2()));
+        for j in 1..8 {
+            for i in 0..1 << 13 {
+                let d = (-4.0 - 49.0 * (i as f64 + 0.5) / 8192.0).exp2();
+                p.push(j as f64 / 8.0 + d);
+                p.push(j as f64 / 8.0 - d);
+            }
+        }
+        let tiny = 2f64.powi(-54);
+        p.extend([tiny, 2.0 * tiny, 2.0 * tiny * (1.0 + f64::EPSILON)]);
+        p.extend([0.125, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875, 1.0]);
+        for x in [0.125, 0.25, 0.5, 0.75, 1.0, std::f64::consts::FRAC_1_SQRT_2] {
+            let b = f64::to_bits(x);
+            p.extend((1..4).map(|k| f64::from_bits(b - k)));
+            if x < 1.0 {
+                p.extend((1..4).map(|k| f64::from_bits(b + k)));
+            }
+        }
+        assert!(p.iter().all(|&u| (tiny..=1.0).contains(&u)));
+        p
+    }
+
+    struct Errors {
+        max: f64,
+        at: f64,
+        not_nearest: usize,
+    }
+
+    fn errors(points: &[f64], f: impl Fn(f64) -> f64, exact: impl Fn(f64) -> Dd) -> Errors {
+        let mut e = Errors {
+            max: 0.0,
+            at: 0.0,
+            not_nearest: 0,
+        };
+        for &u in points {
+            let (x, r) = (f(u), exact(u));
+            let d = ulps(x, r);
+            if d > e.max {
+                (e.max, e.at) = (d, u);
+            }
+            e.not_nearest += usize::from(x != r.0);
+        }
+        e
+    }
+
+    #[test]
+    fn ln_is_within_0_62_ulp_over_the_unit_interval() {
+        let p = points();
+        assert!(p.len() > 1_000_000);
+        // The reference is checked against std's logarithm, which any good
+        // C library gives to within 1 ulp.
+        let ours = errors(&p, ln_positive, ref_ln);
+        let std = errors(&p, f64::ln, ref_ln);
+        println!(
+            "ln over {} points: ours max {:.4} ulp at u = {:e}, {} not the nearest double; \
+             std max {:.4} ulp, {} not the nearest",
+            p.len(),
+            ours.max,
+            ours.at,
+            ours.not_nearest,
+            std.max,
+            std.not_nearest
+        );
+        assert!(
+            std.max < 1.0,
+            "the reference disagrees with std: {}",
+            std.max
+        );
+        assert!(
+            ours.max <= 0.62,
+            "ln: {} ulp at u = {:e}",
+            ours.max,
+            ours.at
+        );
+    }
+
+    #[test]
+    fn cos_of_turns_is_within_0_75_ulp_over_the_unit_interval() {
+        let p = points();
+        let ours = errors(&p, cos_turns, ref_cos_turns);
+        // std's cos of the rounded angle 2π·u is not cos 2πu near its zeros
+        // (odd quarter turns); near ±1 it is within half an ulp plus the
+        // angle's errors, 2⁻⁵¹·|sin| for its rounding and 2.45·10⁻¹⁶·|sin|
+        // for 2π's: at most 4.9 ulp.
+        let far: Vec<f64> = p
+            .iter()
+            .copied()
+            .filter(|u| (4.0 * u).round() % 2.0 == 0.0)
+            .collect();
+        let std = errors(&far, |u| (std::f64::consts::TAU * u).cos(), ref_cos_turns);
+        println!(
+            "cos 2πu over {} points: ours max {:.4} ulp at u = {:e}, {} not the nearest double; \
+             std's cos(2π·u) away from the zeros, {} points: max {:.4} ulp, {} not the nearest",
+            p.len(),
+            ours.max,
+            ours.at,
+            ours.not_nearest,
+            far.len(),
+            std.max,
+            std.not_nearest
+        );
+        assert!(
+            std.max < 5.0,
+            "the reference disagrees with std: {}",
+            std.max
+        );
+        assert!(
+            ours.max <= 0.75,
+            "cos: {} ulp at u = {:e}",
+            ours.max,
+            ours.at
+        );
+    }
+
     #[test]
     fn blocks_are_the_numbers_drawn_one_by_one() {
         for (seed, tick0, len) in [
@@ -103,6 +497,34 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn the_numbers_are_within_a_few_ulps_of_the_c_librarys_box_muller() {
+        // Box–Muller on std's ln and cos of the rounded angle, as until
+        // December 2026. The angle's rounding alone moves the cosine by up
+        // to π·2⁻⁵² (absolute), so the bound is in units of ε·√(−2 ln u₁),
+        // the size of the number's scale.
+        let n = 200_000u64;
+        let (mut worst, mut same, mut ulp_worst_far) = (0.0f64, 0u64, 0u64);
+        for k in 0..n {
+            let h = mix(42 ^ mix(k));
+            let (u1, u2) = (unit_open(h), unit_open(mix(h)));
+            let radius = (-2.0 * u1.ln()).sqrt();
+            let old = radius * (std::f64::consts::TAU * u2).cos();
+            let new = gaussian(42, k);
+            worst = worst.max((new - old).abs() / (radius * f64::EPSILON));
+            same += u64::from(new.to_bits() == old.to_bits());
+            if old.abs() > 0.5 * radius {
+                ulp_worst_far = ulp_worst_far.max(new.to_bits().abs_diff(old.to_bits()));
+            }
+        }
+        println!(
+            "{n} numbers: {same} the same bits as std's Box–Muller; max |new − old| = \
+             {worst:.3} ε·√(−2 ln u₁); where |cos| > ½, at most {ulp_worst_far} ulp apart"
+        );
+        assert!(worst < 5.0, "{worst}");
+        assert!(ulp_worst_far <= 12, "{ulp_worst_far}");
     }
 
     #[test]
