@@ -15,6 +15,7 @@
 //! what glibc's gave (docs/performance.md, "Monte Carlo, batched").
 
 /// SplitMix64: a well-mixed 64-bit hash; two rounds decorrelate nearby counters.
+#[inline(always)]
 fn mix(mut z: u64) -> u64 {
     z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
@@ -22,26 +23,30 @@ fn mix(mut z: u64) -> u64 {
     z ^ (z >> 31)
 }
 
+#[inline(always)]
 fn unit_open(bits: u64) -> f64 {
-    // 53 random bits, shifted into (0, 1]: never 0, so ln() is finite. (The
-    // top values, (k + 0.5) for k ≥ 2⁵², round to even, so 1 itself occurs.)
-    ((bits >> 11) as f64 + 0.5) * (1.0 / (1u64 << 53) as f64)
+    // 53 random bits v, as (v + 0.5)/2⁵³ ∈ (0, 1]: never 0, so ln() is
+    // finite. (The top values, v + 0.5 for v ≥ 2⁵², round to even, so 1
+    // itself occurs.) v as a double is v = 2t + b with t = v >> 1 by the 2⁵²
+    // trick and b its last bit, then one rounded sum, so the same bits as
+    // `(v as f64 + 0.5) / 2⁵³` but with no 64-bit integer conversion, which
+    // neither SSE2 nor AVX2 has in vector form.
+    const TWO52: f64 = 4_503_599_627_370_496.0;
+    let t = f64::from_bits(0x4330_0000_0000_0000 | (bits >> 12)) - TWO52;
+    let b = (bits >> 11) & 1;
+    // b + 0.5: 0.5 or 1.5.
+    let half = f64::from_bits(0x3FE0_0000_0000_0000 | (b.wrapping_neg() & 0x0018_0000_0000_0000));
+    (2.0 * t + half) * (1.0 / (1u64 << 53) as f64)
 }
 
-/// (a·b rounded, the rounding error): Dekker's exact product, with
-/// Veltkamp's split instead of a fused multiply-add (which would differ
-/// between machines that have one and machines that do not).
+/// `x` with its low `CUT` mantissa bits cleared (the sign, the exponent
+/// and 52 − `CUT` stored bits kept); x − `high_bits(x)` is exact. Products
+/// of such cut numbers are exact when their significant bits add up to 53
+/// or fewer: Dekker's exact product, with a mask and a subtraction for
+/// each split.
 #[inline(always)]
-fn two_prod(a: f64, b: f64) -> (f64, f64) {
-    const SPLIT: f64 = 134_217_729.0; // 2²⁷ + 1
-    let split = |x: f64| {
-        let c = SPLIT * x;
-        let hi = c - (c - x);
-        (hi, x - hi)
-    };
-    let p = a * b;
-    let ((ah, al), (bh, bl)) = (split(a), split(b));
-    (p, ((ah * bh - p) + ah * bl + al * bh) + al * bl)
+fn high_bits<const CUT: u32>(x: f64) -> f64 {
+    f64::from_bits(x.to_bits() & (u64::MAX << CUT))
 }
 
 /// 1.5·2⁵²: adding it rounds a number of magnitude < 2⁵¹ to an integer,
@@ -54,20 +59,20 @@ const LN2_HI: f64 = f64::from_bits(0x3FE6_2E42_FEFA_3000);
 const LN2_LO: f64 = 2.823_529_056_303_157_7e-13;
 /// The bits of √½ rounded: the mantissa is reduced to [√½, √2).
 const SQRT_HALF_BITS: u64 = 0x3FE6_A09E_667F_3BCD;
-/// 2/(2j + 1), j = 1…10: ln(1 + f) = 2 atanh s with s = f/(2 + f),
-/// = 2s + s·Σ (2/(2j+1)) s²ʲ; |s| ≤ 0.1716, so the first omitted term is
-/// below 10⁻¹⁸ of the result.
-const LN_SERIES: [f64; 10] = [
-    2.0 / 3.0,
-    2.0 / 5.0,
-    2.0 / 7.0,
-    2.0 / 9.0,
-    2.0 / 11.0,
-    2.0 / 13.0,
-    2.0 / 15.0,
-    2.0 / 17.0,
-    2.0 / 19.0,
-    2.0 / 21.0,
+/// ln(1 + f) = 2 atanh s with s = f/(2 + f), = 2s + s·z·P(z), z = s²,
+/// P(z) = Σ 2zʲ⁻¹/(2j + 1); |s| ≤ 0.1716, so z ≤ 0.0295. These are the
+/// coefficients of P's Chebyshev fit on [0, 0.0295] (mpmath's `chebyfit`,
+/// 120 bits, rounded to doubles): 2·10⁻¹⁸ from P, 6·10⁻²⁰ of the result,
+/// where the Taylor series would need ten terms for the same.
+const LN_SERIES: [f64; 8] = [
+    0.6666666666666666,
+    0.4000000000000089,
+    0.2857142857079543,
+    0.2222222239356661,
+    0.18181795442371984,
+    0.1538625044794019,
+    0.13268485680654427,
+    0.13089629160674623,
 ];
 
 /// Horner's rule, highest coefficient last in `c`.
@@ -102,8 +107,12 @@ pub(crate) fn ln_positive(u: f64) -> f64 {
     let s = f / (2.0 + f);
     let z = s * s;
     let r = z * horner(z, &LN_SERIES);
-    let (qh, ql) = two_prod(f, f);
-    let (hh, hl) = (0.5 * qh, 0.5 * ql);
+    // f²/2 = hh + hl with hh = fh²/2 exact: fh is f cut to 26 significant
+    // bits, so fh² fits in a double; hl = fl·(fh + fl/2) is 2⁻²⁵ of it.
+    let fh = high_bits::<27>(f);
+    let fl = f - fh;
+    let hh = 0.5 * (fh * fh);
+    let hl = fl * (fh + 0.5 * fl);
     // f − hh, exactly (|f| > |hh|).
     let s1 = f - hh;
     let e1 = (f - s1) - hh;
@@ -111,36 +120,37 @@ pub(crate) fn ln_positive(u: f64) -> f64 {
     let a = k * LN2_HI;
     let s2 = a + s1;
     let e2 = (a - s2) + s1;
-    s2 + (e2 + ((e1 - hl) + (s * (hh + r) + k * LN2_LO)))
+    s2 + (e2 + ((e1 - hl) + (s * ((hh + hl) + r) + k * LN2_LO)))
 }
 
-/// π/2 in two parts, and the Taylor coefficients of sin(πr/2) in r
-/// (r³ … r¹⁷; the first omitted term is below 10⁻¹⁹ for |r| ≤ ½).
-const S1_HI: f64 = 1.570_796_326_794_896_6;
-const S1_LO: f64 = 6.123_233_995_736_766e-17;
-const SIN_SERIES: [f64; 8] = [
-    -0.645_964_097_506_246_3,
-    0.079_692_626_246_167_05,
-    -0.004_681_754_135_318_688,
-    0.000_160_441_184_787_359_83,
-    -3.598_843_235_212_085e-6,
-    5.692_172_921_967_927e-8,
-    -6.688_035_109_811_468e-10,
-    6.066_935_731_106_195_5e-12,
+/// π/2 = `S1_HI` + `S1_LO`, `S1_HI` cut to 26 significant bits (so that
+/// its product with a 13-bit number is exact), and sin(πr/2) = (π/2)·r +
+/// r·z·P(z), z = r² ≤ ¼: P's Chebyshev fit on [0, ¼] (as for the
+/// logarithm), within 4.5·10⁻²⁰ of P, below 10⁻²⁰ of the result.
+const S1_HI: f64 = f64::from_bits(0x3FF9_21FB_5000_0000);
+const S1_LO: f64 = 1.589_325_477_352_819_6e-8;
+const SIN_SERIES: [f64; 7] = [
+    -0.6459640975062463,
+    0.07969262624616703,
+    -0.004681754135317561,
+    0.00016044118476030617,
+    -3.598842925925207e-06,
+    5.691991364926124e-08,
+    -6.635152387230837e-10,
 ];
-/// (π/2)²/2 in two parts, and the Taylor coefficients of cos(πr/2) in r
-/// (r⁴ … r¹⁸; the first omitted term is below 10⁻²⁰).
-const C2_HI: f64 = 1.233_700_550_136_169_7;
-const C2_LO: f64 = 7.831_619_385_924_639e-17;
-const COS_SERIES: [f64; 8] = [
-    0.253_669_507_901_048_03,
-    -0.020_863_480_763_352_96,
-    0.000_919_260_274_839_426_6,
-    -2.520_204_237_306_060_7e-5,
-    4.710_874_778_818_172e-7,
-    -6.386_603_083_791_852e-9,
-    6.565_963_114_979_473e-11,
-    -5.294_400_200_734_623e-13,
+/// (π/2)²/2 = `C2_HI` + `C2_LO`, `C2_HI` cut to 27 significant bits (its
+/// product with a 26-bit number is exact), and cos(πr/2) = 1 − C2·z +
+/// z²·Q(z): Q's Chebyshev fit on [0, ¼], within 4·10⁻²¹ of Q.
+const C2_HI: f64 = f64::from_bits(0x3FF3_BD3C_C800_0000);
+const C2_LO: f64 = 6.494_125_759_971_499e-9;
+const COS_SERIES: [f64; 7] = [
+    0.25366950790104803,
+    -0.02086348076335296,
+    0.0009192602748393281,
+    -2.520204237069831e-05,
+    4.710874508761051e-07,
+    -6.3864445648435074e-09,
+    6.519796557266745e-11,
 ];
 
 /// cos(2πu) for |u| ≤ 2⁵⁰ (Box–Muller's u₂ ∈ (0, 1]), to within 0.75
@@ -148,8 +158,8 @@ const COS_SERIES: [f64; 8] = [
 /// nearest double in 99 % of cases), with no branch. The angle
 /// is reduced by quarter turns exactly, in u, not in radians: 4u = q + r
 /// with q an integer and |r| ≤ ½ (both exact), then cos 2πu is ±cos(πr/2)
-/// or ±sin(πr/2) by q mod 4, each a Taylor polynomial in r whose leading
-/// terms are summed exactly. So cos(2πu) is accurate even where it is
+/// or ±sin(πr/2) by q mod 4, each a polynomial in r whose leading
+/// terms are summed exactly (the polynomials: `SIN_SERIES`, `COS_SERIES`). So cos(2πu) is accurate even where it is
 /// near zero, unlike cos of the rounded angle 2π·u.
 #[inline(always)]
 pub(crate) fn cos_turns(u: f64) -> f64 {
@@ -157,15 +167,21 @@ pub(crate) fn cos_turns(u: f64) -> f64 {
     let t = v + ROUND_MAGIC;
     let q = t.to_bits();
     let r = v - (t - ROUND_MAGIC);
-    let (zh, zl) = two_prod(r, r);
+    // r = rh + rl with rh cut to 13 significant bits: rh² (26 bits),
+    // S1_HI·rh (39) and C2_HI·rh² (53) are exact, and what involves rl is
+    // 2⁻¹² of the whole or less, so its rounding does not show.
+    let rh = high_bits::<40>(r);
+    let rl = r - rh;
+    let zh = rh * rh;
+    let d = rl * (rh + r);
+    let z = zh + d;
     // sin(πr/2) = (π/2)·r + r·z·P(z)
-    let (ph, pl) = two_prod(S1_HI, r);
-    let sin = ph + (pl + (S1_LO * r + r * zh * horner(zh, &SIN_SERIES)));
+    let sin = S1_HI * rh + ((S1_HI * rl + S1_LO * r) + r * z * horner(z, &SIN_SERIES));
     // cos(πr/2) = 1 − C2·z + z²·Q(z)
-    let (th, tl) = two_prod(C2_HI, zh);
+    let th = C2_HI * zh;
     let c1 = 1.0 - th;
     let e = (1.0 - c1) - th;
-    let cos = c1 + ((e - (tl + (C2_HI * zl + C2_LO * zh))) + zh * zh * horner(zh, &COS_SERIES));
+    let cos = c1 + ((e - (C2_HI * d + C2_LO * z)) + z * z * horner(z, &COS_SERIES));
     // q mod 4 = 0: cos, 1: −sin, 2: −cos, 3: sin; selected with masks.
     let odd = (q & 1).wrapping_neg();
     let neg = ((q.wrapping_add(1) >> 1) & 1) << 63;
@@ -182,11 +198,31 @@ pub fn gaussian(seed: u64, tick: u64) -> f64 {
 
 /// `out[i] = gaussian(seed, tick0 + i)`: a block of one generator's
 /// numbers, the same values as drawn one by one. Each step of Box–Muller
-/// runs over the whole block before the next (the hashes, the logarithms,
-/// the cosines, then the square roots and products), so no step waits on
-/// the one before, and all but the hashes vectorise (they are branch-free
-/// polynomials; docs/performance.md, "Monte Carlo, batched").
+/// runs over a chunk of the block before the next (the hashes, then the
+/// logarithms, cosines, square roots and products), and all of it is
+/// branch-free, so it vectorises: two numbers at a time with SSE2, four with
+/// AVX2 where the processor has it, the same bits either way (nothing but
+/// IEEE operations, none fused; docs/performance.md, "Monte Carlo,
+/// batched").
 pub fn gaussian_block(seed: u64, tick0: u64, out: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") {
+        // SAFETY: the processor has AVX2, checked just above.
+        return unsafe { gaussian_block_avx2(seed, tick0, out) };
+    }
+    gaussian_block_portable(seed, tick0, out)
+}
+
+/// [`gaussian_block`] compiled for AVX2 (four-wide registers and 64-bit
+/// integer lanes for the hashes).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn gaussian_block_avx2(seed: u64, tick0: u64, out: &mut [f64]) {
+    gaussian_block_portable(seed, tick0, out)
+}
+
+#[inline(always)]
+fn gaussian_block_portable(seed: u64, tick0: u64, out: &mut [f64]) {
     const CHUNK: usize = 64;
     let mut u1 = [0.0f64; CHUNK];
     let mut u2 = [0.0f64; CHUNK];
@@ -270,6 +306,21 @@ mod tests {
         let r = add(r, mul(Dd(-q2, 0.0), y));
         let q3 = r.0 / y.0;
         add(norm(q1, q2), Dd(q3, 0.0))
+    }
+
+    /// (a·b rounded, the rounding error): Dekker's exact product, with
+    /// Veltkamp's split instead of a fused multiply-add (which would differ
+    /// between machines that have one and machines that do not).
+    fn two_prod(a: f64, b: f64) -> (f64, f64) {
+        const SPLIT: f64 = 134_217_729.0; // 2²⁷ + 1
+        let split = |x: f64| {
+            let c = SPLIT * x;
+            let hi = c - (c - x);
+            (hi, x - hi)
+        };
+        let p = a * b;
+        let ((ah, al), (bh, bl)) = (split(a), split(b));
+        (p, ((ah * bh - p) + ah * bl + al * bh) + al * bl)
     }
 
     const LN2: Dd = Dd(std::f64::consts::LN_2, 2.319_046_813_846_299_6e-17);
@@ -476,6 +527,37 @@ mod tests {
             ours.max,
             ours.at
         );
+    }
+
+    #[test]
+    fn unit_open_is_the_plain_conversion() {
+        let edges = [
+            0,
+            1,
+            0x7FF,
+            0x800,
+            0xFFF,
+            1 << 63,
+            u64::MAX,
+            u64::MAX - 0x800,
+        ];
+        for bits in edges.into_iter().chain((0..100_000).map(mix)) {
+            let plain = ((bits >> 11) as f64 + 0.5) * (1.0 / (1u64 << 53) as f64);
+            assert_eq!(unit_open(bits).to_bits(), plain.to_bits(), "{bits:#x}");
+        }
+        assert_eq!(unit_open(u64::MAX), 1.0);
+        assert_eq!(unit_open(0), 2f64.powi(-54));
+    }
+
+    #[test]
+    fn the_vector_paths_give_the_same_bits() {
+        // gaussian_block takes AVX2 where there is one; the portable path
+        // (SSE2 on x86-64) must give the same numbers.
+        let mut a = vec![0.0; 300];
+        let mut b = vec![0.0; 300];
+        gaussian_block(5, 1 << 40, &mut a);
+        gaussian_block_portable(5, 1 << 40, &mut b);
+        assert!(a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()));
     }
 
     #[test]
