@@ -14,7 +14,8 @@ numpy user would write it, both timed: the four RK4 stages a step (four
 products of the N x n states), and RK4 folded in advance into one step
 matrix, x+ = M x + K u (one product a step: what anacomp's matrix path
 does). Also the Gaussians alone. Prints the mean squares in machine units^2
-and the median wall time of each whole job over a few repetitions.
+and the median wall time of each whole job over a few repetitions, with its
+median CPU time (on a shared machine the wall time includes the waits).
 """
 import json
 import sys
@@ -78,14 +79,19 @@ def gaussians(t2, h, n, rng):
 
 
 def timed(f, reps):
-    times = []
+    """Wall times, sorted, the median CPU time of the process (which on a
+    shared machine says what the job costs when the wall time does not),
+    and the last result."""
+    times, cpu = [], []
     out = None
     for _ in range(reps):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         out = f()
         times.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
     times.sort()
-    return times, out
+    cpu.sort()
+    return times, cpu[reps // 2], out
 
 
 def main():
@@ -109,14 +115,15 @@ def main():
         ("folded step matrix", lambda r: folded(a, b, c, q, t2, h, n, r)),
     ]:
         rng = np.random.default_rng(1)
-        times, ms = timed(lambda: f(rng), reps)
+        times, cpu, ms = timed(lambda: f(rng), reps)
         print(
-            f"{name}: median {times[reps // 2]:.3f} s (min {times[0]:.3f}, max {times[-1]:.3f}); "
+            f"{name}: median {times[reps // 2]:.3f} s (min {times[0]:.3f}, max {times[-1]:.3f}; "
+            f"CPU {cpu:.3f} s); "
             + ", ".join(f"mean square {o} {v!r} MU^2" for o, v in zip(d["outputs"], ms))
         )
     rng = np.random.default_rng(1)
-    times, _ = timed(lambda: gaussians(t2, h, n, rng), reps)
-    print(f"Gaussians alone: median {times[reps // 2]:.3f} s (min {times[0]:.3f})")
+    times, cpu, _ = timed(lambda: gaussians(t2, h, n, rng), reps)
+    print(f"Gaussians alone: median {times[reps // 2]:.3f} s (min {times[0]:.3f}; CPU {cpu:.3f} s)")
 
 
 main()
