@@ -24,4 +24,4 @@ pub use floor::FloorError;
 pub use folded::FoldedRk4;
 pub use linear::LinearForm;
 pub use lti::LtiRk4;
-pub use noise::{gaussian, gaussian_block};
+pub use noise::{gaussian, gaussian_block, gaussian_block_hashed, tick_hashes};

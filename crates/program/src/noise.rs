@@ -213,6 +213,29 @@ pub fn gaussian_block(seed: u64, tick0: u64, out: &mut [f64]) {
     gaussian_block_portable(seed, tick0, out)
 }
 
+/// The seed-free half of the hash of ticks `tick0`, `tick0 + 1`, … into
+/// `out`: the same for every generator, so paths drawn side by side hash
+/// each tick once ([`gaussian_block_hashed`]).
+pub fn tick_hashes(tick0: u64, out: &mut [u64]) {
+    for (i, h) in out.iter_mut().enumerate() {
+        *h = mix(tick0.wrapping_add(i as u64));
+    }
+}
+
+/// [`gaussian_block`] from the ticks' hashes ([`tick_hashes`]): with
+/// `tick_hashes(tick0, th)`, `gaussian_block_hashed(seed, th, out)` gives
+/// `out` the bits `gaussian_block(seed, tick0, out)` does, a third of the
+/// hashing saved. `out` is as long as `th` or shorter.
+pub fn gaussian_block_hashed(seed: u64, th: &[u64], out: &mut [f64]) {
+    let th = &th[..out.len()];
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") {
+        // SAFETY: the processor has AVX2, checked just above.
+        return unsafe { gaussian_block_hashed_avx2(seed, th, out) };
+    }
+    fill(seed, |i| th[i], out)
+}
+
 /// [`gaussian_block`] compiled for AVX2 (four-wide registers and 64-bit
 /// integer lanes for the hashes).
 #[cfg(target_arch = "x86_64")]
@@ -221,17 +244,31 @@ unsafe fn gaussian_block_avx2(seed: u64, tick0: u64, out: &mut [f64]) {
     gaussian_block_portable(seed, tick0, out)
 }
 
+/// [`gaussian_block_hashed`] compiled for AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn gaussian_block_hashed_avx2(seed: u64, th: &[u64], out: &mut [f64]) {
+    fill(seed, |i| th[i], out)
+}
+
 #[inline(always)]
 fn gaussian_block_portable(seed: u64, tick0: u64, out: &mut [f64]) {
+    fill(seed, |i| mix(tick0.wrapping_add(i as u64)), out)
+}
+
+/// `out[i]` = Box–Muller of the hash of `seed` and `tick_hash(i)`, in
+/// chunks: the hashes of a chunk, then its logarithms, cosines, square
+/// roots and products.
+#[inline(always)]
+fn fill(seed: u64, tick_hash: impl Fn(usize) -> u64, out: &mut [f64]) {
     const CHUNK: usize = 64;
     let mut u1 = [0.0f64; CHUNK];
     let mut u2 = [0.0f64; CHUNK];
     for (c, block) in out.chunks_mut(CHUNK).enumerate() {
-        let base = tick0.wrapping_add((CHUNK * c) as u64);
         let len = block.len();
         let (u1, u2) = (&mut u1[..len], &mut u2[..len]);
         for (i, (a, b)) in u1.iter_mut().zip(u2.iter_mut()).enumerate() {
-            let h = mix(seed ^ mix(base.wrapping_add(i as u64)));
+            let h = mix(seed ^ tick_hash(CHUNK * c + i));
             *a = unit_open(h);
             *b = unit_open(mix(h));
         }
@@ -558,6 +595,14 @@ mod tests {
         gaussian_block(5, 1 << 40, &mut a);
         gaussian_block_portable(5, 1 << 40, &mut b);
         assert!(a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()));
+        // And from the ticks' hashes, on either path, for a shorter out.
+        let mut th = vec![0; 300];
+        tick_hashes(1 << 40, &mut th);
+        let mut c = vec![0.0; 299];
+        gaussian_block_hashed(5, &th, &mut c);
+        assert!(a.iter().zip(&c).all(|(x, y)| x.to_bits() == y.to_bits()));
+        fill(5, |i| th[i], &mut c);
+        assert!(a.iter().zip(&c).all(|(x, y)| x.to_bits() == y.to_bits()));
     }
 
     #[test]

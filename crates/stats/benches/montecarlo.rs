@@ -52,8 +52,28 @@ fn study(c: &mut Criterion) {
     g.bench_function("n2000/batched/2-threads", |b| {
         b.iter(|| two.install(|| monte_carlo_sums_by(&net, &n2000, 0..2000, &[10.0], batched)))
     });
-    // What the batched study spends on its noise: 2000 paths × 10,000 ticks.
+    // What the batched study spends on its noise: 2000 paths × 10,000 ticks,
+    // in blocks of 128 ticks, each tick's half of the hash shared by the
+    // paths as in the study.
     g.bench_function("n2000/gaussians-only/1-thread", |b| {
+        let mut block = vec![0.0; 128];
+        let mut th = vec![0u64; 128];
+        b.iter(|| {
+            let mut s = 0.0;
+            for t0 in (0..10_000u64).step_by(128) {
+                let len = (10_000 - t0).min(128) as usize;
+                anacomp_program::tick_hashes(t0, &mut th[..len]);
+                for k in 0..2000u64 {
+                    anacomp_program::gaussian_block_hashed(1 + k, &th, &mut block[..len]);
+                    s += block[0];
+                }
+            }
+            s
+        })
+    });
+    // The same one path at a time from the tick (`gaussian_block`), as
+    // before the shared hashes.
+    g.bench_function("n2000/gaussians-only-unshared/1-thread", |b| {
         let mut block = vec![0.0; 128];
         b.iter(|| {
             let mut s = 0.0;

@@ -20,7 +20,7 @@
 use std::ops::Range;
 
 use anacomp_netlist::{Ic, Mode, Netlist, Part};
-use anacomp_program::{gaussian, gaussian_block, LtiRk4, Program};
+use anacomp_program::{gaussian, gaussian_block_hashed, tick_hashes, LtiRk4, Program};
 use anacomp_run::{run, Record, RunOptions, Solver};
 use rayon::prelude::*;
 
@@ -390,6 +390,7 @@ impl Batch {
         // The held noise of each tick of a block, path fastest.
         let mut noise = vec![0.0; NOISE_BLOCK * len];
         let mut one = vec![0.0; NOISE_BLOCK];
+        let mut th = vec![0u64; NOISE_BLOCK];
         let mut out: Vec<Vec<Vec<f64>>> = vec![vec![Vec::new(); self.reads.len()]; len];
         let mut ws = study.prog.new_workspace();
         let mut y = vec![0.0; n];
@@ -413,8 +414,10 @@ impl Batch {
                 return Ok(None);
             }
             let ticks = (self.steps - s0).min(NOISE_BLOCK);
+            // The ticks' half of the hash is the same for every path.
+            tick_hashes(s0 as u64, &mut th[..ticks]);
             for p in 0..len {
-                gaussian_block(study.seed(k0 + p as u64), s0 as u64, &mut one[..ticks]);
+                gaussian_block_hashed(study.seed(k0 + p as u64), &th, &mut one[..ticks]);
                 for (i, g) in one[..ticks].iter().enumerate() {
                     noise[i * len + p] = self.scale * g;
                 }
