@@ -43,6 +43,9 @@ pub struct LtiRk4 {
     tail: Tail,
     /// [M K; CM CK+D; the operand rows] over [y; u].
     step: Packed,
+    /// The state rows [M K] again, for the batch kernel: tiles of rows with
+    /// their zero columns left out.
+    states: RowTiles,
 }
 
 /// The nonlinear tail of an [`LtiRk4`].
@@ -253,6 +256,7 @@ impl Program {
                 into,
             },
             step: Packed::from_col_major(&col_major, rows, cols),
+            states: RowTiles::from_col_major(&col_major, rows, cols, n),
         })
     }
 
@@ -383,10 +387,16 @@ impl LtiRk4 {
     /// multiply-adds in the same order as [`LtiRk4::step`], so every path
     /// gets the bits it gets alone, whatever `lanes` is. Needs no tail
     /// ([`LtiRk4::has_tail`]).
+    ///
+    /// The kernel leaves out the step matrix's zeros, which changes no bit
+    /// of a finite result: a sum that starts at +0.0 is never −0.0, so adding
+    /// the ±0.0 of a zero coefficient times a finite value leaves it as it
+    /// is. (A non-finite value is still caught: M's diagonal is 1 + O(h), so
+    /// a state that is not finite stays so in its own row.)
     #[inline]
     pub fn step_states_batch(&self, from: &[f64], to: &mut [f64], lanes: usize) {
         debug_assert!(!self.has_tail());
-        self.step.gemm_rows(self.n, from, lanes, to);
+        self.states.gemm(from, lanes, to);
     }
 
     /// Fills the outputs of buffer `b` (the extra amplifiers, the end
@@ -408,13 +418,16 @@ impl LtiRk4 {
     }
 }
 
-/// Paths per tile of the batch kernel: a tile is [`HALF`] rows × `LANES`
-/// paths of partial sums, eight SSE2 registers, so the tile stays in
-/// registers with room for the operands.
+/// Paths per tile of the batch kernel with SSE2 (two registers a row; AVX
+/// takes twice as many): a tile of [`TILE_ROWS`] rows keeps its partial
+/// sums in registers with room for the operands.
 const LANES: usize = 4;
 
-/// Rows per tile of the batch kernel: half a block of [`Packed`].
-const HALF: usize = BLOCK / 2;
+/// Rows per tile of the batch kernel. Three rather than four: a tile only
+/// skips a column that all its rows have zero, and small tiles find more
+/// of them (Figure 16's first three states read only each other), at the
+/// same multiply-adds a cycle.
+const TILE_ROWS: usize = 3;
 
 /// Rows per block of [`Packed`]: eight partial sums are four independent
 /// two-wide chains, enough to hide the adder's latency.
@@ -467,85 +480,114 @@ impl Packed {
             }
         }
     }
+}
 
-    /// The first `rows` rows of P X for `lanes` columns of X: `x` is
-    /// cols × lanes and `out` rows × lanes, each row's lanes contiguous.
-    /// Per (row, lane) the sum runs over the columns in order from 0.0 with
-    /// one rounded product and one rounded add each, as in
-    /// [`Packed::gemv_split`]: the same bits, with SSE2's two-wide registers
-    /// or AVX's four-wide ones (Rust never fuses a multiply and an add).
-    fn gemm_rows(&self, rows: usize, x: &[f64], lanes: usize, out: &mut [f64]) {
+/// The first rows of a matrix for its product with many vectors at once:
+/// tiles of [`TILE_ROWS`] consecutive rows, each with the columns where one
+/// of its rows is not zero, in order, and their coefficients.
+#[derive(Debug, Clone)]
+struct RowTiles {
+    rows: usize,
+    cols: usize,
+    tiles: Vec<RowTile>,
+}
+
+#[derive(Debug, Clone)]
+struct RowTile {
+    /// The first row and how many (the last tile may be short; its missing
+    /// rows have zero coefficients and are not written).
+    r0: usize,
+    nr: usize,
+    /// (column, the tile's coefficients in it), columns ascending.
+    entries: Vec<(usize, [f64; TILE_ROWS])>,
+}
+
+impl RowTiles {
+    /// The first `keep` rows of a column-major rows × cols matrix.
+    fn from_col_major(m: &[f64], rows: usize, cols: usize, keep: usize) -> RowTiles {
+        let keep = keep.min(rows);
+        let tiles = (0..keep)
+            .step_by(TILE_ROWS)
+            .map(|r0| {
+                let nr = (keep - r0).min(TILE_ROWS);
+                let entries = (0..cols)
+                    .filter_map(|c| {
+                        let mut e = [0.0; TILE_ROWS];
+                        for (j, v) in e.iter_mut().enumerate().take(nr) {
+                            *v = m[c * rows + r0 + j];
+                        }
+                        e.iter().any(|&v| v != 0.0).then_some((c, e))
+                    })
+                    .collect();
+                RowTile { r0, nr, entries }
+            })
+            .collect();
+        RowTiles {
+            rows: keep,
+            cols,
+            tiles,
+        }
+    }
+
+    /// The rows times X for `lanes` columns of X: `x` is cols × lanes and
+    /// `out` rows × lanes, each row's lanes contiguous. Per (row, lane) the
+    /// sum runs over the tile's columns in order from 0.0 with one rounded
+    /// product and one rounded add each, as in [`Packed::gemv_split`] but
+    /// for the columns all the tile's rows have zero: the same bits (see
+    /// [`LtiRk4::step_states_batch`]), with SSE2's two-wide registers or
+    /// AVX's four-wide ones (Rust never fuses a multiply and an add).
+    fn gemm(&self, x: &[f64], lanes: usize, out: &mut [f64]) {
         #[cfg(target_arch = "x86_64")]
         if std::is_x86_feature_detected!("avx") {
             // SAFETY: the processor has AVX, checked just above.
-            return unsafe { self.gemm_rows_avx(rows, x, lanes, out) };
+            return unsafe { self.gemm_avx(x, lanes, out) };
         }
-        self.gemm_rows_tiled::<LANES>(rows, x, lanes, out)
+        self.gemm_tiled::<LANES>(x, lanes, out)
     }
 
-    /// [`Packed::gemm_rows`] compiled for AVX: tiles twice as wide.
+    /// [`RowTiles::gemm`] compiled for AVX: tiles twice as wide.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx")]
-    unsafe fn gemm_rows_avx(&self, rows: usize, x: &[f64], lanes: usize, out: &mut [f64]) {
-        self.gemm_rows_tiled::<{ 2 * LANES }>(rows, x, lanes, out)
+    unsafe fn gemm_avx(&self, x: &[f64], lanes: usize, out: &mut [f64]) {
+        self.gemm_tiled::<{ 2 * LANES }>(x, lanes, out)
     }
 
-    /// [`Packed::gemm_rows`] in tiles of [`HALF`] rows × `L` lanes, the
+    /// [`RowTiles::gemm`] in tiles of [`TILE_ROWS`] rows × `L` lanes, the
     /// lanes past the last whole tile one at a time.
     #[inline(always)]
-    fn gemm_rows_tiled<const L: usize>(
-        &self,
-        rows: usize,
-        x: &[f64],
-        lanes: usize,
-        out: &mut [f64],
-    ) {
-        let cols = self.cols;
-        let rows = rows.min(self.rows);
-        let x = &x[..cols * lanes];
-        let out = &mut out[..rows * lanes];
-        let per_block = BLOCK * cols;
-        for (blk, chunk) in self.data.chunks_exact(per_block).enumerate() {
-            for half in 0..BLOCK / HALF {
-                let r0 = blk * BLOCK + half * HALF;
-                if r0 >= rows {
-                    return;
-                }
-                let nr = (rows - r0).min(HALF);
-                let j0 = half * HALF;
-                let mut l0 = 0;
-                while l0 + L <= lanes {
-                    let mut acc = [[0.0f64; L]; HALF];
-                    for c in 0..cols {
-                        let m: &[f64; HALF] = chunk[c * BLOCK + j0..c * BLOCK + j0 + HALF]
-                            .try_into()
-                            .expect("a half block");
-                        let xv: &[f64; L] = x[c * lanes + l0..c * lanes + l0 + L]
-                            .try_into()
-                            .expect("a tile of lanes");
-                        for j in 0..HALF {
-                            for l in 0..L {
-                                acc[j][l] += m[j] * xv[l];
-                            }
+    fn gemm_tiled<const L: usize>(&self, x: &[f64], lanes: usize, out: &mut [f64]) {
+        let x = &x[..self.cols * lanes];
+        let out = &mut out[..self.rows * lanes];
+        for t in &self.tiles {
+            let mut l0 = 0;
+            while l0 + L <= lanes {
+                let mut acc = [[0.0f64; L]; TILE_ROWS];
+                for &(c, ref m) in &t.entries {
+                    let xv: &[f64; L] = x[c * lanes + l0..c * lanes + l0 + L]
+                        .try_into()
+                        .expect("a tile of lanes");
+                    for j in 0..TILE_ROWS {
+                        for l in 0..L {
+                            acc[j][l] += m[j] * xv[l];
                         }
                     }
-                    for (j, a) in acc.iter().enumerate().take(nr) {
-                        let at = (r0 + j) * lanes + l0;
-                        out[at..at + L].copy_from_slice(a);
-                    }
-                    l0 += L;
                 }
-                for l in l0..lanes {
-                    let mut acc = [0.0f64; HALF];
-                    for c in 0..cols {
-                        let xc = x[c * lanes + l];
-                        for j in 0..HALF {
-                            acc[j] += chunk[c * BLOCK + j0 + j] * xc;
-                        }
+                for (j, a) in acc.iter().enumerate().take(t.nr) {
+                    let at = (t.r0 + j) * lanes + l0;
+                    out[at..at + L].copy_from_slice(a);
+                }
+                l0 += L;
+            }
+            for l in l0..lanes {
+                let mut acc = [0.0f64; TILE_ROWS];
+                for &(c, ref m) in &t.entries {
+                    let xc = x[c * lanes + l];
+                    for j in 0..TILE_ROWS {
+                        acc[j] += m[j] * xc;
                     }
-                    for (j, &a) in acc.iter().enumerate().take(nr) {
-                        out[(r0 + j) * lanes + l] = a;
-                    }
+                }
+                for (j, &a) in acc.iter().enumerate().take(t.nr) {
+                    out[(t.r0 + j) * lanes + l] = a;
                 }
             }
         }
@@ -568,39 +610,64 @@ mod tests {
             z ^= z << 17;
             (z >> 11) as f64 / (1u64 << 53) as f64 - 0.5
         };
-        for (rows, cols) in [(1, 3), (5, 7), (8, 9), (13, 15), (20, 22)] {
-            let m: Vec<f64> = (0..rows * cols).map(|_| next()).collect();
+        // Dense and sparse matrices: zeros (+0.0 and −0.0) the tiles skip,
+        // and inputs with zeros of either sign, which must not turn a sum
+        // into −0.0 where the full sum is +0.0.
+        for (rows, cols, zeros) in [
+            (1, 3, 0.0),
+            (5, 7, 0.0),
+            (8, 9, 0.3),
+            (13, 15, 0.6),
+            (20, 22, 0.9),
+            (12, 14, 0.45),
+        ] {
+            let m: Vec<f64> = (0..rows * cols)
+                .map(|_| {
+                    let v = next();
+                    if v + 0.5 < zeros / 2.0 {
+                        0.0
+                    } else if v + 0.5 < zeros {
+                        -0.0
+                    } else {
+                        v
+                    }
+                })
+                .collect();
             let p = Packed::from_col_major(&m, rows, cols);
-            for lanes in [1, 3, 4, 5, 64] {
-                let x: Vec<f64> = (0..cols * lanes).map(|_| next() * 1e3).collect();
-                let mut out = vec![f64::NAN; rows * lanes];
-                p.gemm_rows(rows, &x, lanes, &mut out);
-                // The SSE2 tiles and the AVX ones, whichever the machine runs.
-                for tiled in [
-                    Packed::gemm_rows_tiled::<LANES>
-                        as fn(&Packed, usize, &[f64], usize, &mut [f64]),
-                    Packed::gemm_rows_tiled::<{ 2 * LANES }>,
-                ] {
-                    let mut o = vec![f64::NAN; rows * lanes];
-                    tiled(&p, rows, &x, lanes, &mut o);
-                    assert_eq!(o, out);
-                }
-                for l in 0..lanes {
-                    let xl: Vec<f64> = (0..cols).map(|c| x[c * lanes + l]).collect();
-                    let mut one = vec![0.0; rows];
-                    p.gemv_split(&xl, &mut one, rows, 0);
-                    for r in 0..rows {
-                        assert_eq!(
-                            out[r * lanes + l].to_bits(),
-                            one[r].to_bits(),
-                            "{rows}×{cols}, {lanes} lanes, row {r} lane {l}"
-                        );
+            for keep in [rows, (rows - 1).max(1)] {
+                let t = RowTiles::from_col_major(&m, rows, cols, keep);
+                for lanes in [1, 3, 4, 5, 8, 64] {
+                    let x: Vec<f64> = (0..cols * lanes)
+                        .map(|_| match next() {
+                            v if v < -0.45 => -0.0,
+                            v if v > 0.45 => 0.0,
+                            v => v * 1e3,
+                        })
+                        .collect();
+                    let mut out = vec![f64::NAN; keep * lanes];
+                    t.gemm(&x, lanes, &mut out);
+                    // The SSE2 tiles and the AVX ones, whichever the machine runs.
+                    for tiled in [
+                        RowTiles::gemm_tiled::<LANES> as fn(&RowTiles, &[f64], usize, &mut [f64]),
+                        RowTiles::gemm_tiled::<{ 2 * LANES }>,
+                    ] {
+                        let mut o = vec![f64::NAN; keep * lanes];
+                        tiled(&t, &x, lanes, &mut o);
+                        assert!(o.iter().zip(&out).all(|(a, b)| a.to_bits() == b.to_bits()));
+                    }
+                    for l in 0..lanes {
+                        let xl: Vec<f64> = (0..cols).map(|c| x[c * lanes + l]).collect();
+                        let mut one = vec![0.0; rows];
+                        p.gemv_split(&xl, &mut one, rows, 0);
+                        for r in 0..keep {
+                            assert_eq!(
+                                out[r * lanes + l].to_bits(),
+                                one[r].to_bits(),
+                                "{rows}×{cols}, {lanes} lanes, row {r} lane {l}"
+                            );
+                        }
                     }
                 }
-                // Fewer rows than the matrix: the state rows only.
-                let mut part = vec![f64::NAN; (rows - 1).max(1) * lanes];
-                p.gemm_rows((rows - 1).max(1), &x, lanes, &mut part);
-                assert_eq!(part[..], out[..part.len()]);
             }
         }
     }
