@@ -185,21 +185,24 @@ pub fn check_budget(net: &Netlist, req: &StatsRequest) -> Result<(), StatsError>
         })
 }
 
+/// `res`, or the first output whose mean square is not a finite number.
+fn finite(res: Vec<OutputStats>) -> Result<Vec<OutputStats>, StatsError> {
+    match res.iter().find(|r| !r.mean_square.is_finite()) {
+        Some(r) => Err(StatsError::NonFinite {
+            output: r.output.clone(),
+            method: r.estimator.name().to_string(),
+            value: r.mean_square,
+        }),
+        None => Ok(res),
+    }
+}
+
 /// The statistics of every requested output: the budget checked before
 /// the work, and a result that is not a finite number refused.
 pub fn output_stats(net: &Netlist, req: &StatsRequest) -> Result<Vec<OutputStats>, StatsError> {
     check_budget(net, req)?;
     let res = output_stats_unchecked(net, req)?;
-    for r in &res {
-        if !r.mean_square.is_finite() {
-            return Err(StatsError::NonFinite {
-                output: r.output.clone(),
-                method: r.estimator.name().to_string(),
-                value: r.mean_square,
-            });
-        }
-    }
-    Ok(res)
+    finite(res)
 }
 
 /// [`output_stats`] without the error estimates that cost work of their
@@ -246,16 +249,7 @@ pub fn output_stats_fine(
             return output_stats(net, req)
         }
     };
-    for r in &res {
-        if !r.mean_square.is_finite() {
-            return Err(StatsError::NonFinite {
-                output: r.output.clone(),
-                method: r.estimator.name().to_string(),
-                value: r.mean_square,
-            });
-        }
-    }
-    Ok(res)
+    finite(res)
 }
 
 fn output_stats_unchecked(
