@@ -525,7 +525,7 @@ fn an_interrupted_sweep_keeps_its_rows_and_resumes_to_the_same_bytes() {
         "--method",
         "lyapunov",
         "--vary",
-        "P1=0:1:150",
+        "P1=0:1:500",
         "--vary",
         "P2=0:1:100",
     ];
@@ -537,7 +537,8 @@ fn an_interrupted_sweep_keeps_its_rows_and_resumes_to_the_same_bytes() {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    // 15,000 Lyapunov points take about 3 s unloaded: 1 s in, most are still to do.
+    // 50,000 Lyapunov points take about 2 s unloaded (a sweep computes no
+    // error estimate): 1 s in, about half are still to do.
     let (c, err) = interrupt(child, Duration::from_millis(1000));
     assert_eq!(c, 130, "{err}");
     assert!(err.contains("continue with --resume part.csv"), "{err}");
@@ -548,7 +549,7 @@ fn an_interrupted_sweep_keeps_its_rows_and_resumes_to_the_same_bytes() {
     );
     let kept = std::fs::read_to_string(d.path().join("part.csv")).unwrap();
     let n = kept.lines().count();
-    assert!(n > 1 && n < 15001, "{n} lines kept");
+    assert!(n > 1 && n < 50001, "{n} lines kept");
     let (c, err, _, _) = anacomp_in(d.path(), &[&args[..], &["--resume", "part.csv"]].concat());
     assert_eq!(c, 0, "{err}");
     let (c, err, _, _) = anacomp_in(d.path(), &[&args[..], &["--csv", "whole.csv"]].concat());
@@ -559,7 +560,7 @@ fn an_interrupted_sweep_keeps_its_rows_and_resumes_to_the_same_bytes() {
     );
     assert_eq!(a.len(), b.len());
     assert!(a == b, "the resumed CSV differs from the uninterrupted one");
-    assert_eq!(String::from_utf8(a).unwrap().lines().count(), 15001);
+    assert_eq!(String::from_utf8(a).unwrap().lines().count(), 50001);
 }
 
 #[cfg(unix)]
