@@ -412,7 +412,7 @@ pub(crate) fn lin(terms: &[crate::compile::Term], v: &[f64]) -> f64 {
 /// [`crate::FoldedRk4`].
 #[inline(always)]
 pub(crate) fn fill_nl(cols: &Columns, tables: &[(f64, f64)], base: usize, x: &mut [f64]) {
-    assert!(x.len() >= base + cols.count);
+    debug_assert!(x.len() >= base + cols.count);
     let entries = &cols.entries[..];
     let row = |r: (u32, u32), x: &[f64]| dot(&entries[r.0 as usize..r.1 as usize], x);
     let mut j = base;
@@ -598,7 +598,7 @@ impl Rows {
     /// out[target] = row · x for every row.
     #[inline(always)]
     pub(crate) fn apply(&self, x: &[f64], out: &mut [f64]) {
-        assert!(x.len() >= self.width && out.len() >= self.n_out);
+        debug_assert!(x.len() >= self.width && out.len() >= self.n_out);
         match &self.dispatch {
             Dispatch::PerRow { ends } => {
                 let mut start = 0usize;
