@@ -299,6 +299,12 @@ impl Program {
     /// nonlinear columns, so its rows are plain dot products.
     #[inline]
     fn gather_inputs(&self, ws: &mut Workspace, y: &[f64]) {
+        // The rows read their columns unchecked: a workspace of another
+        // program must not reach them.
+        assert!(
+            ws.inputs.len() >= self.folded_width(),
+            "a workspace of another program"
+        );
         let n = y.len();
         let x = &mut ws.inputs;
         x[..n].copy_from_slice(y);
