@@ -9,7 +9,8 @@ use std::path::{Path, PathBuf};
 use anacomp_netlist::{validate, Netlist, Part, ValidateOptions};
 use anacomp_patch::{PatchFile, Sp};
 use anacomp_scaling::{
-    apply_settings, apply_settings_to_netlist, forward, Coefficients, GainRule, MaxValues, PotSheet,
+    apply_settings, apply_settings_to_netlist, forward as forward_pass, Coefficients, GainRule,
+    MaxValues, PotSheet,
 };
 
 use crate::common::{self, InputError};
@@ -17,17 +18,17 @@ use crate::sheets::{self, PatchSheets, Sheets};
 
 /// How one parameter reaches the patch.
 #[derive(Debug, Clone, Copy)]
-enum Knob {
+pub(crate) enum Knob {
     Coefficient,
     Pot(usize),
 }
 
 /// The sheets a coefficient goes through, and the pots they re-set.
-struct Forward {
-    sheet: PotSheet,
-    max: MaxValues,
-    coeffs: Coefficients,
-    uses: BTreeSet<u32>,
+pub(crate) struct Forward {
+    pub(crate) sheet: PotSheet,
+    pub(crate) max: MaxValues,
+    pub(crate) coeffs: Coefficients,
+    pub(crate) uses: BTreeSet<u32>,
 }
 
 /// Resolved parameters of a patch, ready to set.
@@ -165,55 +166,79 @@ impl Knobs {
     }
 
     /// The patch with every parameter set to `vals` (in the order of the
-    /// names): the settings written into a copy of `net`, or, where the
-    /// patch file's validation must judge a setting, the file edited and
-    /// validated again (as `anacomp sweep` does a point).
+    /// names).
     pub fn netlist_at(&self, net: &Netlist, vals: &[f64]) -> anyhow::Result<Netlist> {
         let mut point = net.clone();
-        let mut file: Option<PatchFile> = None;
-        if let Some(f) = &self.forward {
-            let mut c = f.coeffs.clone();
-            let mut any = false;
-            for ((name, k), v) in self.names.iter().zip(&self.knobs).zip(vals) {
-                if matches!(k, Knob::Coefficient) {
-                    c.insert(name.clone(), *v);
-                    any = true;
-                }
-            }
-            if any {
-                let mut res = forward(&f.sheet, &c, &f.max, &GainRule::er1193())?;
-                res.settings.retain(|p| f.uses.contains(&p.number));
-                res.unsettable.retain(|p| f.uses.contains(&p.number));
-                if let Some(u) = res.unsettable.first() {
-                    anyhow::bail!(
-                        "at {vals:?} pot {} cannot be set (needs gain {:.1})",
-                        u.number,
-                        u.needed_gain
-                    );
-                }
-                if apply_settings_to_netlist(&mut point, &res).is_none() {
-                    file = Some(apply_settings(&self.base, net, &res)?.0);
-                }
-            }
-        }
-        for (k, v) in self.knobs.iter().zip(vals) {
-            if let Knob::Pot(i) = k {
-                if !(0.0..=1.0).contains(v) {
-                    anyhow::bail!("pot setting {v} is outside [0, 1]");
-                }
-                if let Part::Pot { setting, .. } = &mut point.elements[*i].part {
-                    *setting = *v;
-                }
-                if let Some(f) = &mut file {
-                    f.elements.value[*i].value.setting = Some(Sp::new(*v));
-                }
-            }
-        }
-        match file {
+        let names = self.names.iter().map(String::as_str);
+        match write_settings(
+            &mut point,
+            net,
+            &self.base,
+            self.forward.as_ref(),
+            names
+                .zip(self.knobs.iter().copied())
+                .zip(vals.iter().copied()),
+        )? {
             Some(f) => reload(&f),
             None => Ok(point),
         }
     }
+}
+
+/// Writes one setting of the parameters (name, how it reaches the patch,
+/// value) into `point`, a copy of `net` in which every earlier setting
+/// wrote the same pots: the coefficients through the forward scaling pass,
+/// the pots directly. Where the patch file's validation must judge a
+/// setting, the edited file of `base` is returned instead, for the caller
+/// to validate again (`point` is then part-way).
+pub(crate) fn write_settings<'a>(
+    point: &mut Netlist,
+    net: &Netlist,
+    base: &PatchFile,
+    forward: Option<&Forward>,
+    params: impl Iterator<Item = ((&'a str, Knob), f64)> + Clone,
+) -> anyhow::Result<Option<PatchFile>> {
+    let mut file: Option<PatchFile> = None;
+    if let Some(f) = forward {
+        let mut c = f.coeffs.clone();
+        let mut any = false;
+        for ((name, k), v) in params.clone() {
+            if matches!(k, Knob::Coefficient) {
+                c.insert(name.to_string(), v);
+                any = true;
+            }
+        }
+        if any {
+            let mut res = forward_pass(&f.sheet, &c, &f.max, &GainRule::er1193())?;
+            res.settings.retain(|p| f.uses.contains(&p.number));
+            res.unsettable.retain(|p| f.uses.contains(&p.number));
+            if let Some(u) = res.unsettable.first() {
+                let vals: Vec<f64> = params.clone().map(|(_, v)| v).collect();
+                anyhow::bail!(
+                    "at {vals:?} pot {} cannot be set (needs gain {:.1})",
+                    u.number,
+                    u.needed_gain
+                );
+            }
+            if apply_settings_to_netlist(point, &res).is_none() {
+                file = Some(apply_settings(base, net, &res)?.0);
+            }
+        }
+    }
+    for ((_, k), v) in params {
+        if let Knob::Pot(i) = k {
+            if !(0.0..=1.0).contains(&v) {
+                anyhow::bail!("pot setting {v} is outside [0, 1]");
+            }
+            if let Part::Pot { setting, .. } = &mut point.elements[i].part {
+                *setting = v;
+            }
+            if let Some(f) = &mut file {
+                f.elements.value[i].value.setting = Some(Sp::new(v));
+            }
+        }
+    }
+    Ok(file)
 }
 
 fn reload(file: &PatchFile) -> anyhow::Result<Netlist> {

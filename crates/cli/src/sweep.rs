@@ -7,19 +7,17 @@
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use anacomp_netlist::{validate, ElementKind, Netlist, Part, ValidateOptions};
-use anacomp_patch::{PatchFile, Sp};
+use anacomp_netlist::{validate, ElementKind, Netlist, ValidateOptions};
+use anacomp_patch::PatchFile;
 use anacomp_recorder::{eng, Align, Table};
 use anacomp_run::{Curve, Sheet};
-use anacomp_scaling::{
-    apply_settings, apply_settings_to_netlist, forward, GainRule, MaxValues, PotSheet,
-};
 use anacomp_shard::Command;
 use anacomp_stats::{output_stats_fine, PointResult, PointRow, StatsRequest, SweepPoints};
 use clap::Args;
 use serde::{Deserialize, Serialize};
 
 use crate::common::{self, InputError};
+use crate::knobs::{write_settings, Forward, Knob};
 use crate::shard::{self as sharding, ShardArgs};
 use crate::sheets::{self, PatchSheets, Sheets};
 use crate::stats::NoiseQuery;
@@ -103,12 +101,6 @@ pub struct Row {
     three_sigma: f64,
 }
 
-/// How one parameter reaches the patch.
-enum Knob {
-    Coefficient,
-    Pot(usize),
-}
-
 /// One board of the sweep (the patch or one of its variants): what each
 /// grid point starts from.
 struct Board {
@@ -117,12 +109,7 @@ struct Board {
     /// its source for the locations of any diagnostic.
     patch: anacomp_patch::Patch,
     knobs: Vec<Knob>,
-    sheets: Option<(
-        PotSheet,
-        MaxValues,
-        anacomp_scaling::Coefficients,
-        std::collections::BTreeSet<u32>,
-    )>,
+    sheets: Option<Forward>,
 }
 
 pub fn main(a: SweepArgs) -> anyhow::Result<ExitCode> {
@@ -280,45 +267,12 @@ pub fn main(a: SweepArgs) -> anyhow::Result<ExitCode> {
                 *scratch = Some((board_index, net.clone()));
             }
             let point_net = &mut scratch.as_mut().expect("set just above").1;
-            let mut file: Option<PatchFile> = None;
-            if let Some((sheet, max, coeffs, uses)) = &b.sheets {
-                let mut c = coeffs.clone();
-                let mut any = false;
-                for ((ax, k), v) in axes.iter().zip(knobs).zip(vals) {
-                    if matches!(k, Knob::Coefficient) {
-                        c.insert(ax.name.clone(), *v);
-                        any = true;
-                    }
-                }
-                if any {
-                    let mut res = forward(sheet, &c, max, &GainRule::er1193())?;
-                    res.settings.retain(|p| uses.contains(&p.number));
-                    res.unsettable.retain(|p| uses.contains(&p.number));
-                    if let Some(u) = res.unsettable.first() {
-                        anyhow::bail!(
-                            "at {vals:?} pot {} cannot be set (needs gain {:.1})",
-                            u.number,
-                            u.needed_gain
-                        );
-                    }
-                    if apply_settings_to_netlist(point_net, &res).is_none() {
-                        file = Some(apply_settings(&b.patch.file, net, &res)?.0);
-                    }
-                }
-            }
-            for (k, v) in knobs.iter().zip(vals) {
-                if let Knob::Pot(i) = k {
-                    if !(0.0..=1.0).contains(v) {
-                        anyhow::bail!("pot setting {v} is outside [0, 1]");
-                    }
-                    if let Part::Pot { setting, .. } = &mut point_net.elements[*i].part {
-                        *setting = *v;
-                    }
-                    if let Some(f) = &mut file {
-                        f.elements.value[*i].value.setting = Some(Sp::new(*v));
-                    }
-                }
-            }
+            let params = axes
+                .iter()
+                .map(|ax| ax.name.as_str())
+                .zip(knobs.iter().copied())
+                .zip(vals.iter().copied());
+            let file = write_settings(point_net, net, &b.patch.file, b.sheets.as_ref(), params)?;
             // The table reports no error estimate, so none is computed.
             let res = match file {
                 Some(f) => output_stats_fine(&reload(&b.patch, f)?, &req)?,
@@ -505,7 +459,12 @@ fn board(
             .filter(|(_, e)| e.coefficient.symbols().any(|s| varied.contains(&s)))
             .map(|(p, _)| p.number)
             .collect();
-        Some((sheet, max, coeffs, uses))
+        Some(Forward {
+            sheet,
+            max,
+            coeffs,
+            uses,
+        })
     } else {
         None
     };
