@@ -119,9 +119,7 @@ pub(crate) fn transpose(n: usize, a: &[f64], out: &mut [f64]) {
 /// ‖aᵀ‖ in the ∞-norm, so on the Lyapunov operator X ↦ aX + Xaᵀ as well
 /// (twice it).
 pub(crate) fn norm_1_inf(n: usize, a: &[f64]) -> f64 {
-    let row = (0..n)
-        .map(|i| a[i * n..(i + 1) * n].iter().map(|v| v.abs()).sum::<f64>())
-        .fold(0.0, f64::max);
+    let row = norm_inf(n, a);
     let col = (0..n)
         .map(|j| (0..n).map(|i| a[i * n + j].abs()).sum::<f64>())
         .fold(0.0, f64::max);
