@@ -23,5 +23,5 @@ pub use eval::{EvalError, Workspace};
 pub use floor::FloorError;
 pub use folded::FoldedRk4;
 pub use linear::LinearForm;
-pub use lti::LtiRk4;
-pub use noise::{gaussian, gaussian_block, gaussian_block_hashed, tick_hashes};
+pub use lti::{BatchStates, LtiRk4};
+pub use noise::{gaussian, gaussian_block, gaussian_block_hashed, gaussian_grid, tick_hashes};

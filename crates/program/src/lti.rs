@@ -399,6 +399,22 @@ impl LtiRk4 {
         self.states.gemm(from, lanes, to);
     }
 
+    /// Two step buffers for `lanes` paths side by side, all zero, laid out
+    /// for [`LtiRk4::step_batch`].
+    pub fn batch_states(&self, lanes: usize) -> BatchStates {
+        BatchStates::new((self.n + self.wu) * lanes, lanes)
+    }
+
+    /// [`LtiRk4::step_states_batch`] from the current buffer of `b` into
+    /// the other, which becomes the current one.
+    #[inline]
+    pub fn step_batch(&self, b: &mut BatchStates) {
+        let lanes = b.lanes;
+        let (from, to) = b.split();
+        self.step_states_batch(from, to, lanes);
+        b.cur ^= 1;
+    }
+
     /// Fills the outputs of buffer `b` (the extra amplifiers, the end
     /// operands, the tail ops) from the slot values of an evaluation at `b`'s
     /// state.
@@ -414,6 +430,82 @@ impl LtiRk4 {
         let w = self.nl_at();
         for (j, &s) in self.nl.iter().enumerate() {
             b[w + j] = values[s as usize];
+        }
+    }
+}
+
+/// The two step buffers of paths stepped side by side (see
+/// [`LtiRk4::step_states_batch`]), (n + wu) × lanes each, in one
+/// allocation, each starting on a 64-byte line: with a multiple of 8
+/// lanes, every row starts on a line, so none of the kernel's four-wide
+/// loads and stores straddles two lines, wherever the allocator put the
+/// vector. The pair also keeps which of the two is the current step.
+#[derive(Debug, Clone)]
+pub struct BatchStates {
+    data: Vec<f64>,
+    /// Where each buffer starts in `data`.
+    at: [usize; 2],
+    /// (n + wu) × lanes.
+    len: usize,
+    lanes: usize,
+    /// The buffer that holds the current step.
+    cur: usize,
+}
+
+impl BatchStates {
+    /// Doubles to a 64-byte line.
+    const LINE: usize = 8;
+
+    fn new(len: usize, lanes: usize) -> BatchStates {
+        let stride = len.div_ceil(Self::LINE) * Self::LINE;
+        let data = vec![0.0; 2 * stride + Self::LINE];
+        // A Vec<f64> is 8-byte aligned, so some index below LINE is on a line.
+        let a0 = (0..Self::LINE)
+            .find(|&i| (data.as_ptr() as usize + 8 * i).is_multiple_of(64))
+            .unwrap_or(0);
+        BatchStates {
+            data,
+            at: [a0, a0 + stride],
+            len,
+            lanes,
+            cur: 0,
+        }
+    }
+
+    /// Paths side by side.
+    pub fn lanes(&self) -> usize {
+        self.lanes
+    }
+
+    /// The current step's buffer, `x[row * lanes + path]`.
+    pub fn current(&self) -> &[f64] {
+        &self.data[self.at[self.cur]..self.at[self.cur] + self.len]
+    }
+
+    /// The current step's buffer, to set its inputs before a step.
+    pub fn current_mut(&mut self) -> &mut [f64] {
+        let a = self.at[self.cur];
+        &mut self.data[a..a + self.len]
+    }
+
+    /// Sets row `row` of both buffers to `v` for every path: the initial
+    /// states, and inputs that never change.
+    pub fn fill_row(&mut self, row: usize, v: f64) {
+        let w = self.lanes;
+        for a in self.at {
+            self.data[a + row * w..a + (row + 1) * w].fill(v);
+        }
+    }
+
+    /// (the current buffer, the other one).
+    fn split(&mut self) -> (&[f64], &mut [f64]) {
+        let [a, b] = self.at;
+        let (lo, hi) = self.data.split_at_mut(b);
+        let (first, second) = (&mut lo[a..a + self.len], &mut hi[..self.len]);
+        if self.cur == 0 {
+            (first, second)
+        } else {
+            (second, first)
         }
     }
 }
@@ -559,23 +651,17 @@ impl RowTiles {
         let x = &x[..self.cols * lanes];
         let out = &mut out[..self.rows * lanes];
         for t in &self.tiles {
+            // Every column of the tile is below `cols` and every row below
+            // `rows` (`from_col_major`), so the lanes l0 .. l0 + L of each are
+            // in `x` and `out` when l0 + L ≤ lanes.
+            debug_assert!(t.entries.iter().all(|e| e.0 < self.cols));
+            debug_assert!(t.r0 + t.nr <= self.rows);
             let mut l0 = 0;
             while l0 + L <= lanes {
-                let mut acc = [[0.0f64; L]; TILE_ROWS];
-                for &(c, ref m) in &t.entries {
-                    let xv: &[f64; L] = x[c * lanes + l0..c * lanes + l0 + L]
-                        .try_into()
-                        .expect("a tile of lanes");
-                    for j in 0..TILE_ROWS {
-                        for l in 0..L {
-                            acc[j][l] += m[j] * xv[l];
-                        }
-                    }
-                }
-                for (j, a) in acc.iter().enumerate().take(t.nr) {
-                    let at = (t.r0 + j) * lanes + l0;
-                    out[at..at + L].copy_from_slice(a);
-                }
+                // SAFETY: l0 + L ≤ lanes, see just above.
+                unsafe {
+                    Self::tile_lanes::<L>(t, x.as_ptr().add(l0), lanes, out.as_mut_ptr().add(l0))
+                };
                 l0 += L;
             }
             for l in l0..lanes {
@@ -590,6 +676,31 @@ impl RowTiles {
                     out[(t.r0 + j) * lanes + l] = a;
                 }
             }
+        }
+    }
+
+    /// One tile's rows for the `L` lanes at `x` and `out` (the tile's
+    /// first lane of row 0): the partial sums in registers, no bounds
+    /// checks.
+    ///
+    /// # Safety
+    /// For each of the tile's columns c and rows r, `x + c·lanes .. + L`
+    /// and `out + r·lanes .. + L` are in bounds.
+    #[inline(always)]
+    unsafe fn tile_lanes<const L: usize>(t: &RowTile, x: *const f64, lanes: usize, out: *mut f64) {
+        let mut acc = [[0.0f64; L]; TILE_ROWS];
+        for &(c, ref m) in &t.entries {
+            // SAFETY: the caller's bounds.
+            let xv = unsafe { std::ptr::read_unaligned(x.add(c * lanes) as *const [f64; L]) };
+            for j in 0..TILE_ROWS {
+                for l in 0..L {
+                    acc[j][l] += m[j] * xv[l];
+                }
+            }
+        }
+        for (j, a) in acc.iter().enumerate().take(t.nr) {
+            // SAFETY: the caller's bounds.
+            unsafe { std::ptr::write_unaligned(out.add((t.r0 + j) * lanes) as *mut [f64; L], *a) };
         }
     }
 }
@@ -668,6 +779,44 @@ mod tests {
                         }
                     }
                 }
+            }
+        }
+    }
+
+    /// The buffer pair starts each buffer on a 64-byte line, keeps the two
+    /// apart, and steps from the current one into the other, swapping: the
+    /// same bits as the kernel on two separate vectors.
+    #[test]
+    fn a_pair_of_step_buffers_steps_and_swaps() {
+        let m: Vec<f64> = (0..12 * 14)
+            .map(|i| ((i * 37 % 23) as f64 - 11.0) / 64.0)
+            .collect();
+        let t = RowTiles::from_col_major(&m, 12, 14, 12);
+        for lanes in [1, 5, 8, 32] {
+            let mut b = BatchStates::new(14 * lanes, lanes);
+            for a in b.at {
+                assert!((b.data.as_ptr() as usize + 8 * a).is_multiple_of(64));
+            }
+            assert!(b.at[1] >= b.at[0] + 14 * lanes);
+            for r in 0..14 {
+                b.fill_row(r, r as f64 - 6.5);
+            }
+            let mut x = b.current().to_vec();
+            for step in 0..3 {
+                b.current_mut()[12 * lanes] = step as f64;
+                x[12 * lanes] = step as f64;
+                let mut y = vec![f64::NAN; 12 * lanes];
+                t.gemm(&x, lanes, &mut y);
+                let (from, to) = b.split();
+                t.gemm(from, lanes, to);
+                b.cur ^= 1;
+                // The kernel writes the 12 state rows; the inputs stay.
+                let states = 12 * lanes;
+                assert!(b.current()[..states]
+                    .iter()
+                    .zip(&y)
+                    .all(|(p, q)| p.to_bits() == q.to_bits()));
+                x[..states].copy_from_slice(&y);
             }
         }
     }

@@ -233,7 +233,7 @@ pub fn gaussian_block_hashed(seed: u64, th: &[u64], out: &mut [f64]) {
         // SAFETY: the processor has AVX2, checked just above.
         return unsafe { gaussian_block_hashed_avx2(seed, th, out) };
     }
-    fill(seed, |i| th[i], out)
+    fill(|i0, k| hashed_keys(seed, &th[i0..], k), 1.0, out)
 }
 
 /// [`gaussian_block`] compiled for AVX2 (four-wide registers and 64-bit
@@ -248,34 +248,95 @@ unsafe fn gaussian_block_avx2(seed: u64, tick0: u64, out: &mut [f64]) {
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 unsafe fn gaussian_block_hashed_avx2(seed: u64, th: &[u64], out: &mut [f64]) {
-    fill(seed, |i| th[i], out)
+    fill(|i0, k| hashed_keys(seed, &th[i0..], k), 1.0, out)
+}
+
+/// `k[i] = seed ^ th[i]`.
+#[inline(always)]
+fn hashed_keys(seed: u64, th: &[u64], k: &mut [u64]) {
+    for (key, &h) in k.iter_mut().zip(th) {
+        *key = seed ^ h;
+    }
 }
 
 #[inline(always)]
 fn gaussian_block_portable(seed: u64, tick0: u64, out: &mut [f64]) {
-    fill(seed, |i| mix(tick0.wrapping_add(i as u64)), out)
+    let keys = |i0: usize, k: &mut [u64]| {
+        for (i, key) in k.iter_mut().enumerate() {
+            *key = seed ^ mix(tick0.wrapping_add((i0 + i) as u64));
+        }
+    };
+    fill(keys, 1.0, out)
 }
 
-/// `out[i]` = Box–Muller of the hash of `seed` and `tick_hash(i)`, in
-/// chunks: the hashes of a chunk, then its logarithms, cosines, square
-/// roots and products.
+/// Box–Muller on hashed keys, in chunks: `keys(i0, k)` fills `k` with the
+/// keys of `out[i0..i0 + k.len()]` (a seed xor a tick's hash), then
+/// `out[i]` = `scale` × Box–Muller of `mix(key)`: the hashes of a chunk,
+/// then its logarithms, cosines, square roots and products. A `scale` of 1
+/// changes no bit.
 #[inline(always)]
-fn fill(seed: u64, tick_hash: impl Fn(usize) -> u64, out: &mut [f64]) {
+fn fill(keys: impl Fn(usize, &mut [u64]), scale: f64, out: &mut [f64]) {
     const CHUNK: usize = 64;
+    let mut k = [0u64; CHUNK];
     let mut u1 = [0.0f64; CHUNK];
     let mut u2 = [0.0f64; CHUNK];
     for (c, block) in out.chunks_mut(CHUNK).enumerate() {
         let len = block.len();
-        let (u1, u2) = (&mut u1[..len], &mut u2[..len]);
-        for (i, (a, b)) in u1.iter_mut().zip(u2.iter_mut()).enumerate() {
-            let h = mix(seed ^ tick_hash(CHUNK * c + i));
+        let (k, u1, u2) = (&mut k[..len], &mut u1[..len], &mut u2[..len]);
+        keys(CHUNK * c, k);
+        for ((a, b), &key) in u1.iter_mut().zip(u2.iter_mut()).zip(k.iter()) {
+            let h = mix(key);
             *a = unit_open(h);
             *b = unit_open(mix(h));
         }
         for ((o, &a), &b) in block.iter_mut().zip(u1.iter()).zip(u2.iter()) {
-            *o = (-2.0 * ln_positive(a)).sqrt() * cos_turns(b);
+            *o = scale * ((-2.0 * ln_positive(a)).sqrt() * cos_turns(b));
         }
     }
+}
+
+/// Some ticks of many generators: `out[t·g + p] = scale · gaussian(seeds[p],
+/// tick t)` for g = `seeds.len()` generators and the ticks whose hashes
+/// ([`tick_hashes`]) are `ths`, the same bits as drawn one by one and then
+/// scaled. Paths stepped side by side draw their noise this way, each
+/// step's values contiguous, with nothing to transpose. `out` is
+/// `ths.len() × seeds.len()` long.
+pub fn gaussian_grid(seeds: &[u64], ths: &[u64], scale: f64, out: &mut [f64]) {
+    assert_eq!(
+        out.len(),
+        seeds.len() * ths.len(),
+        "a grid of ticks × generators"
+    );
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") {
+        // SAFETY: the processor has AVX2, checked just above.
+        return unsafe { gaussian_grid_avx2(seeds, ths, scale, out) };
+    }
+    gaussian_grid_portable(seeds, ths, scale, out)
+}
+
+/// [`gaussian_grid`] compiled for AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn gaussian_grid_avx2(seeds: &[u64], ths: &[u64], scale: f64, out: &mut [f64]) {
+    gaussian_grid_portable(seeds, ths, scale, out)
+}
+
+#[inline(always)]
+fn gaussian_grid_portable(seeds: &[u64], ths: &[u64], scale: f64, out: &mut [f64]) {
+    let g = seeds.len();
+    let keys = |i0: usize, k: &mut [u64]| {
+        let (mut t, mut p) = (i0 / g, i0 % g);
+        for key in k {
+            *key = seeds[p] ^ ths[t];
+            p += 1;
+            if p == g {
+                p = 0;
+                t += 1;
+            }
+        }
+    };
+    fill(keys, scale, out)
 }
 
 impl crate::Program {
@@ -601,8 +662,41 @@ mod tests {
         let mut c = vec![0.0; 299];
         gaussian_block_hashed(5, &th, &mut c);
         assert!(a.iter().zip(&c).all(|(x, y)| x.to_bits() == y.to_bits()));
-        fill(5, |i| th[i], &mut c);
+        fill(|i0, k| hashed_keys(5, &th[i0..], k), 1.0, &mut c);
         assert!(a.iter().zip(&c).all(|(x, y)| x.to_bits() == y.to_bits()));
+    }
+
+    /// Ticks of many generators, scaled: each is its generator's number
+    /// drawn alone times the scale, on the AVX2 path and the portable one,
+    /// for grids within a chunk, across chunks and across the counter's wrap.
+    #[test]
+    fn a_grid_of_ticks_and_generators_is_each_drawn_alone_and_scaled() {
+        let seeds: Vec<u64> = (0..150).map(|k| mix(k ^ 0x5eed)).collect();
+        for (tick0, ticks, gens, scale) in [
+            (0u64, 1usize, 1usize, 1.0),
+            (77, 3, 32, -0.37),
+            (u64::MAX - 2, 5, 150, 3e5),
+            (9, 8, 7, 0.5),
+        ] {
+            let mut ths = vec![0; ticks];
+            tick_hashes(tick0, &mut ths);
+            let seeds = &seeds[..gens];
+            let mut a = vec![f64::NAN; ticks * gens];
+            gaussian_grid(seeds, &ths, scale, &mut a);
+            let mut b = vec![f64::NAN; ticks * gens];
+            gaussian_grid_portable(seeds, &ths, scale, &mut b);
+            for (i, (x, y)) in a.iter().zip(&b).enumerate() {
+                let (t, p) = (i / gens, i % gens);
+                let tick = tick0.wrapping_add(t as u64);
+                let one = scale * gaussian(seeds[p], tick);
+                assert_eq!(x.to_bits(), one.to_bits(), "tick {tick} generator {p}");
+                assert_eq!(
+                    y.to_bits(),
+                    one.to_bits(),
+                    "portable, tick {tick} generator {p}"
+                );
+            }
+        }
     }
 
     #[test]

@@ -53,26 +53,29 @@ fn study(c: &mut Criterion) {
         b.iter(|| two.install(|| monte_carlo_sums_by(&net, &n2000, 0..2000, &[10.0], batched)))
     });
     // What the batched study spends on its noise: 2000 paths × 10,000 ticks,
-    // in blocks of 128 ticks, each tick's half of the hash shared by the
-    // paths as in the study.
+    // as the study draws them: batches of DEFAULT_LANES paths, eight ticks
+    // of the whole batch at a time (`gaussian_grid`), each tick's half of
+    // the hash shared by the batch's paths.
     g.bench_function("n2000/gaussians-only/1-thread", |b| {
-        let mut block = vec![0.0; 128];
-        let mut th = vec![0u64; 128];
+        let lanes = anacomp_stats::DEFAULT_LANES;
+        let mut grid = vec![0.0; 8 * lanes];
+        let mut th = [0u64; 8];
         b.iter(|| {
             let mut s = 0.0;
-            for t0 in (0..10_000u64).step_by(128) {
-                let len = (10_000 - t0).min(128) as usize;
-                anacomp_program::tick_hashes(t0, &mut th[..len]);
-                for k in 0..2000u64 {
-                    anacomp_program::gaussian_block_hashed(1 + k, &th, &mut block[..len]);
-                    s += block[0];
+            for k0 in (0..2000u64).step_by(lanes) {
+                let seeds: Vec<u64> = (k0..(k0 + lanes as u64).min(2000)).map(|k| 1 + k).collect();
+                let cells = &mut grid[..8 * seeds.len()];
+                for t0 in (0..10_000u64).step_by(8) {
+                    anacomp_program::tick_hashes(t0, &mut th);
+                    anacomp_program::gaussian_grid(&seeds, &th, 1.0, cells);
+                    s += cells[0];
                 }
             }
             s
         })
     });
     // The same one path at a time from the tick (`gaussian_block`), as
-    // before the shared hashes.
+    // before the shared hashes and the grids.
     g.bench_function("n2000/gaussians-only-unshared/1-thread", |b| {
         let mut block = vec![0.0; 128];
         b.iter(|| {
@@ -97,20 +100,17 @@ fn study(c: &mut Criterion) {
     let l = prog.lti_rk4(1e-3).unwrap();
     g.bench_function("n2000/matrix-steps-only/1-thread", |b| {
         let lanes = anacomp_stats::DEFAULT_LANES;
-        let cols = l.n + l.wu;
-        let mut bufs = [vec![0.0; cols * lanes], vec![0.0; cols * lanes]];
-        for buf in &mut bufs {
-            buf[l.n * lanes..].fill(1e-3);
+        let mut bufs = l.batch_states(lanes);
+        for r in l.n..l.n + l.wu {
+            bufs.fill_row(r, 1e-3);
         }
         b.iter(|| {
             for _ in 0..2000 / lanes + 1 {
-                for _ in 0..5_000 {
-                    let [b0, b1] = &mut bufs;
-                    l.step_states_batch(b0, b1, lanes);
-                    l.step_states_batch(b1, b0, lanes);
+                for _ in 0..10_000 {
+                    l.step_batch(&mut bufs);
                 }
             }
-            bufs[0][0]
+            bufs.current()[0]
         })
     });
     let n200 = req(200);

@@ -20,7 +20,7 @@
 use std::ops::Range;
 
 use anacomp_netlist::{Ic, Mode, Netlist, Part};
-use anacomp_program::{gaussian, gaussian_block_hashed, tick_hashes, LtiRk4, Program};
+use anacomp_program::{gaussian, gaussian_grid, tick_hashes, LtiRk4, Program};
 use anacomp_run::{run, Record, RunOptions, Solver};
 use rayon::prelude::*;
 
@@ -54,8 +54,12 @@ impl Default for PathRun {
 /// a study of a few thousand paths to split evenly over a few threads.
 pub const DEFAULT_LANES: usize = 32;
 
-/// Ticks of Gaussians drawn per path at a time.
-const NOISE_BLOCK: usize = 128;
+/// Steps between two looks for a Ctrl-C and for a state gone non-finite.
+const CHECK_EVERY: usize = 128;
+
+/// Ticks of Gaussians drawn for all the paths of a batch at a time (a
+/// divisor of [`CHECK_EVERY`]).
+const NOISE_TICKS: usize = 8;
 
 /// One output value per (time, output) for one path; None when the study
 /// was interrupted before the path finished.
@@ -379,60 +383,62 @@ impl Batch {
         len: usize,
     ) -> Result<Option<Vec<Vec<Vec<f64>>>>, StatsError> {
         let l = &self.l;
-        let (n, cols) = (l.n, l.n + l.wu);
-        let mut bufs = [vec![0.0; cols * len], vec![0.0; cols * len]];
-        for b in &mut bufs {
-            for (r, &y) in self.y0.iter().enumerate() {
-                b[r * len..(r + 1) * len].fill(y);
-            }
-            b[n * len..(n + 1) * len].fill(1.0);
+        let n = l.n;
+        let mut bufs = l.batch_states(len);
+        for (r, &y) in self.y0.iter().enumerate() {
+            bufs.fill_row(r, y);
         }
-        // The held noise of each tick of a block, path fastest.
-        let mut noise = vec![0.0; NOISE_BLOCK * len];
-        let mut one = vec![0.0; NOISE_BLOCK];
-        let mut th = vec![0u64; NOISE_BLOCK];
+        bufs.fill_row(n, 1.0);
+        let seeds: Vec<u64> = (0..len).map(|p| study.seed(k0 + p as u64)).collect();
+        let mut th = [0u64; NOISE_TICKS];
+        let mut noise = vec![0.0; NOISE_TICKS * len];
         let mut out: Vec<Vec<Vec<f64>>> = vec![vec![Vec::new(); self.reads.len()]; len];
         let mut ws = study.prog.new_workspace();
         let mut y = vec![0.0; n];
-        let mut cur = 0;
         let row = self.row * len;
-        let mut read = |bufs: &[Vec<f64>], cur: usize, step: usize| -> Result<(), StatsError> {
-            for (ti, _) in self.reads.iter().enumerate().filter(|r| *r.1 == step) {
-                let b = &bufs[cur];
+        // The reads in the order of their steps, and the next one due: a
+        // step with none costs one comparison.
+        let mut due: Vec<(usize, usize)> = self
+            .reads
+            .iter()
+            .enumerate()
+            .map(|(ti, &s)| (s, ti))
+            .collect();
+        due.sort_unstable();
+        let mut next = 0;
+        let mut read = |b: &[f64], step: usize| -> Result<(), StatsError> {
+            while let Some(&(_, ti)) = due.get(next).filter(|d| d.0 == step) {
                 for (p, o) in out.iter_mut().enumerate() {
                     for (r, v) in y.iter_mut().enumerate() {
                         *v = b[r * len + p];
                     }
                     o[ti] = self.outputs(study, &mut ws, &y, k0 + p as u64, step)?;
                 }
+                next += 1;
             }
             Ok(())
         };
-        read(&bufs, cur, 0)?;
-        for s0 in (0..self.steps).step_by(NOISE_BLOCK) {
+        read(bufs.current(), 0)?;
+        for s0 in (0..self.steps).step_by(CHECK_EVERY) {
             if anacomp_guard::cancel::interrupted() {
                 return Ok(None);
             }
-            let ticks = (self.steps - s0).min(NOISE_BLOCK);
-            // The ticks' half of the hash is the same for every path.
-            tick_hashes(s0 as u64, &mut th[..ticks]);
-            for p in 0..len {
-                gaussian_block_hashed(study.seed(k0 + p as u64), &th, &mut one[..ticks]);
-                for (i, g) in one[..ticks].iter().enumerate() {
-                    noise[i * len + p] = self.scale * g;
+            let end = (s0 + CHECK_EVERY).min(self.steps);
+            for t0 in (s0..end).step_by(NOISE_TICKS) {
+                let ticks = (end - t0).min(NOISE_TICKS);
+                // The ticks' held noise, each step's paths contiguous.
+                tick_hashes(t0 as u64, &mut th[..ticks]);
+                gaussian_grid(&seeds, &th[..ticks], self.scale, &mut noise[..ticks * len]);
+                for i in 0..ticks {
+                    bufs.current_mut()[row..row + len]
+                        .copy_from_slice(&noise[i * len..(i + 1) * len]);
+                    l.step_batch(&mut bufs);
+                    read(bufs.current(), t0 + i + 1)?;
                 }
             }
-            for i in 0..ticks {
-                let [b0, b1] = &mut bufs;
-                let (from, to) = if cur == 0 { (b0, b1) } else { (b1, b0) };
-                from[row..row + len].copy_from_slice(&noise[i * len..(i + 1) * len]);
-                l.step_states_batch(from, to, len);
-                cur ^= 1;
-                read(&bufs, cur, s0 + i + 1)?;
-            }
             // A value that is not finite stays so: one scan per block finds it.
-            if let Some(p) = (0..len).find(|&p| (0..n).any(|r| !bufs[cur][r * len + p].is_finite()))
-            {
+            let b = bufs.current();
+            if let Some(p) = (0..len).find(|&p| (0..n).any(|r| !b[r * len + p].is_finite())) {
                 return Err(self.non_finite(study, k0 + p as u64));
             }
         }
@@ -541,7 +547,11 @@ mod tests {
             study.batch(8).unwrap().is_some(),
             "Figure 16's BM and Ẏ batch"
         );
-        for times in [vec![2.0], vec![0.0, 0.5, 1.2345, 2.0]] {
+        for times in [
+            vec![2.0],
+            vec![0.0, 0.5, 1.2345, 2.0],
+            vec![1.2345, 0.0, 2.0, 0.5],
+        ] {
             let reference =
                 monte_carlo_sums_by(&net, &r, 0..10, &times, PathRun::Recompiled).unwrap();
             let per_path = monte_carlo_sums_by(&net, &r, 0..10, &times, PathRun::PerPath).unwrap();
