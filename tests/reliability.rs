@@ -574,14 +574,14 @@ fn an_interrupted_monte_carlo_reports_its_finished_runs_as_incomplete() {
             f.to_str().unwrap(),
             "--input",
             "I",
-            "--output",
+            "--observe",
             "BM",
             "--intensity",
             "3.14",
             "--method",
             "monte-carlo",
             "--runs",
-            "20000",
+            "200000",
         ])
         .current_dir(d.path())
         .stdout(Stdio::piped())
@@ -599,7 +599,7 @@ fn an_interrupted_monte_carlo_reports_its_finished_runs_as_incomplete() {
     let out = reader.join().unwrap();
     assert_eq!(c, 130, "{err}");
     assert!(out.contains("INCOMPLETE: interrupted after"), "{out}");
-    assert!(out.contains("of 20000 runs"), "{out}");
+    assert!(out.contains("of 200000 runs"), "{out}");
     assert!(out.contains("99 % interval"), "{out}");
     assert!(listing(d.path()).is_empty());
 }

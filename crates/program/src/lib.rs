@@ -24,4 +24,4 @@ pub use floor::FloorError;
 pub use folded::FoldedRk4;
 pub use linear::LinearForm;
 pub use lti::{BatchStates, LtiRk4};
-pub use noise::{gaussian, gaussian_block, gaussian_block_hashed, gaussian_grid, tick_hashes};
+pub use noise::{gaussian, gaussian_block, gaussian_grid, pair_hashes};

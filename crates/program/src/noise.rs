@@ -153,16 +153,18 @@ const COS_SERIES: [f64; 7] = [
     6.519796557266745e-11,
 ];
 
-/// cos(2πu) for |u| ≤ 2⁵⁰ (Box–Muller's u₂ ∈ (0, 1]), to within 0.75
-/// units in the last place of the exact value (measured on (0, 1]; the
-/// nearest double in 99 % of cases), with no branch. The angle
+/// (cos 2πu, sin 2πu) for |u| ≤ 2⁵⁰ (Box–Muller's u₂ ∈ (0, 1]), each to
+/// within 0.75 units in the last place of the exact value (measured on
+/// (0, 1]; the nearest double in 99 % of cases), with no branch. The angle
 /// is reduced by quarter turns exactly, in u, not in radians: 4u = q + r
-/// with q an integer and |r| ≤ ½ (both exact), then cos 2πu is ±cos(πr/2)
-/// or ±sin(πr/2) by q mod 4, each a polynomial in r whose leading
-/// terms are summed exactly (the polynomials: `SIN_SERIES`, `COS_SERIES`). So cos(2πu) is accurate even where it is
-/// near zero, unlike cos of the rounded angle 2π·u.
+/// with q an integer and |r| ≤ ½ (both exact); then cos 2πu is ±cos(πr/2)
+/// or ±sin(πr/2) by q mod 4, and sin 2πu the other one, each a polynomial
+/// in r whose leading terms are summed exactly (the polynomials:
+/// `SIN_SERIES`, `COS_SERIES`). So both are accurate even near their
+/// zeros, unlike the cosine and sine of the rounded angle 2π·u, and the
+/// second costs a selection.
 #[inline(always)]
-pub(crate) fn cos_turns(u: f64) -> f64 {
+pub(crate) fn cos_sin_turns(u: f64) -> (f64, f64) {
     let v = 4.0 * u;
     let t = v + ROUND_MAGIC;
     let q = t.to_bits();
@@ -182,28 +184,95 @@ pub(crate) fn cos_turns(u: f64) -> f64 {
     let c1 = 1.0 - th;
     let e = (1.0 - c1) - th;
     let cos = c1 + ((e - (C2_HI * d + C2_LO * z)) + z * z * horner(z, &COS_SERIES));
-    // q mod 4 = 0: cos, 1: −sin, 2: −cos, 3: sin; selected with masks.
+    // q mod 4 = 0: (cos, sin), 1: (−sin, cos), 2: (−cos, −sin),
+    // 3: (sin, −cos); selected and signed with masks.
     let odd = (q & 1).wrapping_neg();
-    let neg = ((q.wrapping_add(1) >> 1) & 1) << 63;
-    f64::from_bits(((sin.to_bits() & odd) | (cos.to_bits() & !odd)) ^ neg)
+    let (sb, cb) = (sin.to_bits(), cos.to_bits());
+    let first = (sb & odd) | (cb & !odd);
+    let second = (cb & odd) | (sb & !odd);
+    let neg_cos = ((q.wrapping_add(1) >> 1) & 1) << 63;
+    let neg_sin = ((q >> 1) & 1) << 63;
+    (
+        f64::from_bits(first ^ neg_cos),
+        f64::from_bits(second ^ neg_sin),
+    )
 }
 
-/// A standard normal number for (seed, tick), by Box–Muller.
+/// cos 2πu alone ([`cos_sin_turns`]).
+#[cfg(test)]
+fn cos_turns(u: f64) -> f64 {
+    cos_sin_turns(u).0
+}
+
+/// sin 2πu alone ([`cos_sin_turns`]).
+#[cfg(test)]
+fn sin_turns(u: f64) -> f64 {
+    cos_sin_turns(u).1
+}
+
+/// Ticks 2m and 2m + 1 of a generator share one Box–Muller pair: the
+/// radius √(−2 ln u₁) times cos 2πu₂ and times sin 2πu₂, two independent
+/// standard normal numbers from one hash, one logarithm, one square root
+/// and one reduced angle.
+#[inline(always)]
+fn pair_hash(tick: u64) -> u64 {
+    mix(tick >> 1)
+}
+
+/// The key of a pair: a seed xor its pair's hash ([`pair_hash`]).
+#[inline(always)]
+fn radius_and_angle(key: u64) -> (f64, f64) {
+    let h = mix(key);
+    (unit_open(h), unit_open(mix(h)))
+}
+
+/// A standard normal number for (seed, tick), by Box–Muller: the cosine
+/// half of the pair of ticks 2m, 2m + 1 (m = tick / 2) for an even tick,
+/// the sine half for an odd one.
 pub fn gaussian(seed: u64, tick: u64) -> f64 {
-    let h = mix(seed ^ mix(tick));
-    let u1 = unit_open(h);
-    let u2 = unit_open(mix(h));
-    (-2.0 * ln_positive(u1)).sqrt() * cos_turns(u2)
+    let (u1, u2) = radius_and_angle(seed ^ pair_hash(tick));
+    let radius = (-2.0 * ln_positive(u1)).sqrt();
+    let (c, s) = cos_sin_turns(u2);
+    if tick & 1 == 0 {
+        radius * c
+    } else {
+        radius * s
+    }
+}
+
+/// Pairs per chunk: the hashes of a chunk, then its logarithms, angles,
+/// square roots and products, from arrays on the stack.
+const CHUNK: usize = 64;
+
+/// Box–Muller on up to [`CHUNK`] keys: `c[i]` and `s[i]` = `scale` × the
+/// cosine and sine halves of the pair of `keys[i]`, the same bits as
+/// [`gaussian`] times `scale` (a `scale` of 1 changes no bit). Each step
+/// runs over the chunk before the next, and all of it is branch-free, so
+/// it vectorises: two pairs at a time with SSE2, four with AVX2 where the
+/// processor has it, the same bits either way (nothing but IEEE
+/// operations, none fused; docs/performance.md, "Monte Carlo, batched").
+#[inline(always)]
+fn pairs(keys: &[u64], scale: f64, c: &mut [f64], s: &mut [f64]) {
+    let len = keys.len();
+    debug_assert!(len <= CHUNK);
+    let (c, s) = (&mut c[..len], &mut s[..len]);
+    let mut u1 = [0.0f64; CHUNK];
+    let mut u2 = [0.0f64; CHUNK];
+    let (u1, u2) = (&mut u1[..len], &mut u2[..len]);
+    for ((a, b), &key) in u1.iter_mut().zip(u2.iter_mut()).zip(keys) {
+        (*a, *b) = radius_and_angle(key);
+    }
+    for (((co, si), &a), &b) in c.iter_mut().zip(s.iter_mut()).zip(u1.iter()).zip(u2.iter()) {
+        let radius = (-2.0 * ln_positive(a)).sqrt();
+        let (x, y) = cos_sin_turns(b);
+        *co = scale * (radius * x);
+        *si = scale * (radius * y);
+    }
 }
 
 /// `out[i] = gaussian(seed, tick0 + i)`: a block of one generator's
-/// numbers, the same values as drawn one by one. Each step of Box–Muller
-/// runs over a chunk of the block before the next (the hashes, then the
-/// logarithms, cosines, square roots and products), and all of it is
-/// branch-free, so it vectorises: two numbers at a time with SSE2, four with
-/// AVX2 where the processor has it, the same bits either way (nothing but
-/// IEEE operations, none fused; docs/performance.md, "Monte Carlo,
-/// batched").
+/// numbers, the same values as drawn one by one, a Box–Muller pair for
+/// each two ticks ([`pairs`]).
 pub fn gaussian_block(seed: u64, tick0: u64, out: &mut [f64]) {
     #[cfg(target_arch = "x86_64")]
     if std::is_x86_feature_detected!("avx2") {
@@ -211,29 +280,6 @@ pub fn gaussian_block(seed: u64, tick0: u64, out: &mut [f64]) {
         return unsafe { gaussian_block_avx2(seed, tick0, out) };
     }
     gaussian_block_portable(seed, tick0, out)
-}
-
-/// The seed-free half of the hash of ticks `tick0`, `tick0 + 1`, … into
-/// `out`: the same for every generator, so paths drawn side by side hash
-/// each tick once ([`gaussian_block_hashed`]).
-pub fn tick_hashes(tick0: u64, out: &mut [u64]) {
-    for (i, h) in out.iter_mut().enumerate() {
-        *h = mix(tick0.wrapping_add(i as u64));
-    }
-}
-
-/// [`gaussian_block`] from the ticks' hashes ([`tick_hashes`]): with
-/// `tick_hashes(tick0, th)`, `gaussian_block_hashed(seed, th, out)` gives
-/// `out` the bits `gaussian_block(seed, tick0, out)` does, a third of the
-/// hashing saved. `out` is as long as `th` or shorter.
-pub fn gaussian_block_hashed(seed: u64, th: &[u64], out: &mut [f64]) {
-    let th = &th[..out.len()];
-    #[cfg(target_arch = "x86_64")]
-    if std::is_x86_feature_detected!("avx2") {
-        // SAFETY: the processor has AVX2, checked just above.
-        return unsafe { gaussian_block_hashed_avx2(seed, th, out) };
-    }
-    fill(|i0, k| hashed_keys(seed, &th[i0..], k), 1.0, out)
 }
 
 /// [`gaussian_block`] compiled for AVX2 (four-wide registers and 64-bit
@@ -244,99 +290,100 @@ unsafe fn gaussian_block_avx2(seed: u64, tick0: u64, out: &mut [f64]) {
     gaussian_block_portable(seed, tick0, out)
 }
 
-/// [`gaussian_block_hashed`] compiled for AVX2.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn gaussian_block_hashed_avx2(seed: u64, th: &[u64], out: &mut [f64]) {
-    fill(|i0, k| hashed_keys(seed, &th[i0..], k), 1.0, out)
-}
-
-/// `k[i] = seed ^ th[i]`.
-#[inline(always)]
-fn hashed_keys(seed: u64, th: &[u64], k: &mut [u64]) {
-    for (key, &h) in k.iter_mut().zip(th) {
-        *key = seed ^ h;
-    }
-}
-
 #[inline(always)]
 fn gaussian_block_portable(seed: u64, tick0: u64, out: &mut [f64]) {
-    let keys = |i0: usize, k: &mut [u64]| {
-        for (i, key) in k.iter_mut().enumerate() {
-            *key = seed ^ mix(tick0.wrapping_add((i0 + i) as u64));
-        }
-    };
-    fill(keys, 1.0, out)
-}
-
-/// Box–Muller on hashed keys, in chunks: `keys(i0, k)` fills `k` with the
-/// keys of `out[i0..i0 + k.len()]` (a seed xor a tick's hash), then
-/// `out[i]` = `scale` × Box–Muller of `mix(key)`: the hashes of a chunk,
-/// then its logarithms, cosines, square roots and products. A `scale` of 1
-/// changes no bit.
-#[inline(always)]
-fn fill(keys: impl Fn(usize, &mut [u64]), scale: f64, out: &mut [f64]) {
-    const CHUNK: usize = 64;
+    // An odd first tick is the second half of a pair begun before the
+    // block, an odd last one the first half of a pair it ends in: drawn
+    // alone.
+    let (mut out, mut tick) = (out, tick0);
+    if tick & 1 == 1 {
+        let Some((first, rest)) = out.split_first_mut() else {
+            return;
+        };
+        *first = gaussian(seed, tick);
+        (out, tick) = (rest, tick.wrapping_add(1));
+    }
+    let whole = out.len() / 2;
+    let (body, last) = out.split_at_mut(2 * whole);
     let mut k = [0u64; CHUNK];
-    let mut u1 = [0.0f64; CHUNK];
-    let mut u2 = [0.0f64; CHUNK];
-    for (c, block) in out.chunks_mut(CHUNK).enumerate() {
-        let len = block.len();
-        let (k, u1, u2) = (&mut k[..len], &mut u1[..len], &mut u2[..len]);
-        keys(CHUNK * c, k);
-        for ((a, b), &key) in u1.iter_mut().zip(u2.iter_mut()).zip(k.iter()) {
-            let h = mix(key);
-            *a = unit_open(h);
-            *b = unit_open(mix(h));
+    let (mut c, mut s) = ([0.0f64; CHUNK], [0.0f64; CHUNK]);
+    for (j, block) in body.chunks_mut(2 * CHUNK).enumerate() {
+        let len = block.len() / 2;
+        let t = tick.wrapping_add((2 * CHUNK * j) as u64);
+        for (i, key) in k[..len].iter_mut().enumerate() {
+            *key = seed ^ pair_hash(t.wrapping_add(2 * i as u64));
         }
-        for ((o, &a), &b) in block.iter_mut().zip(u1.iter()).zip(u2.iter()) {
-            *o = scale * ((-2.0 * ln_positive(a)).sqrt() * cos_turns(b));
+        pairs(&k[..len], 1.0, &mut c, &mut s);
+        for (two, (&x, &y)) in block.chunks_exact_mut(2).zip(c.iter().zip(&s)) {
+            two[0] = x;
+            two[1] = y;
         }
+    }
+    if let Some(v) = last.first_mut() {
+        *v = gaussian(seed, tick.wrapping_add(2 * whole as u64));
     }
 }
 
-/// Some ticks of many generators: `out[t·g + p] = scale · gaussian(seeds[p],
-/// tick t)` for g = `seeds.len()` generators and the ticks whose hashes
-/// ([`tick_hashes`]) are `ths`, the same bits as drawn one by one and then
-/// scaled. Paths stepped side by side draw their noise this way, each
-/// step's values contiguous, with nothing to transpose. `out` is
-/// `ths.len() × seeds.len()` long.
-pub fn gaussian_grid(seeds: &[u64], ths: &[u64], scale: f64, out: &mut [f64]) {
+/// The seed-free half of the hash of the pairs of ticks from the one that
+/// holds `tick0` on: `out[j]` is that of ticks 2(m + j) and 2(m + j) + 1,
+/// m = `tick0` / 2, the same for every generator, so that paths drawn side
+/// by side hash each pair once ([`gaussian_grid`]). Pair numbers wrap as
+/// the ticks do.
+pub fn pair_hashes(tick0: u64, out: &mut [u64]) {
+    for (j, h) in out.iter_mut().enumerate() {
+        *h = pair_hash((tick0 & !1).wrapping_add(2 * j as u64));
+    }
+}
+
+/// Some ticks of many generators: with `pair_hashes(tick0, ph)`,
+/// `out[t·g + p] = scale · gaussian(seeds[p], 2m + t)` for g =
+/// `seeds.len()` generators, m = `tick0` / 2 and the 2·`ph.len()` ticks
+/// from 2m on, the same bits as drawn one by one and then scaled. Paths
+/// stepped side by side draw their noise this way, each step's values
+/// contiguous, with nothing to transpose. `out` is 2·`ph.len()` ×
+/// `seeds.len()` long.
+pub fn gaussian_grid(seeds: &[u64], ph: &[u64], scale: f64, out: &mut [f64]) {
     assert_eq!(
         out.len(),
-        seeds.len() * ths.len(),
+        2 * seeds.len() * ph.len(),
         "a grid of ticks × generators"
     );
     #[cfg(target_arch = "x86_64")]
     if std::is_x86_feature_detected!("avx2") {
         // SAFETY: the processor has AVX2, checked just above.
-        return unsafe { gaussian_grid_avx2(seeds, ths, scale, out) };
+        return unsafe { gaussian_grid_avx2(seeds, ph, scale, out) };
     }
-    gaussian_grid_portable(seeds, ths, scale, out)
+    gaussian_grid_portable(seeds, ph, scale, out)
 }
 
 /// [`gaussian_grid`] compiled for AVX2.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn gaussian_grid_avx2(seeds: &[u64], ths: &[u64], scale: f64, out: &mut [f64]) {
-    gaussian_grid_portable(seeds, ths, scale, out)
+unsafe fn gaussian_grid_avx2(seeds: &[u64], ph: &[u64], scale: f64, out: &mut [f64]) {
+    gaussian_grid_portable(seeds, ph, scale, out)
 }
 
 #[inline(always)]
-fn gaussian_grid_portable(seeds: &[u64], ths: &[u64], scale: f64, out: &mut [f64]) {
+fn gaussian_grid_portable(seeds: &[u64], ph: &[u64], scale: f64, out: &mut [f64]) {
     let g = seeds.len();
-    let keys = |i0: usize, k: &mut [u64]| {
-        let (mut t, mut p) = (i0 / g, i0 % g);
-        for key in k {
-            *key = seeds[p] ^ ths[t];
-            p += 1;
-            if p == g {
-                p = 0;
-                t += 1;
+    if g == 0 {
+        return;
+    }
+    let mut k = [0u64; CHUNK];
+    for (rows, &h) in out.chunks_exact_mut(2 * g).zip(ph) {
+        let (even, odd) = rows.split_at_mut(g);
+        for ((c, s), sd) in even
+            .chunks_mut(CHUNK)
+            .zip(odd.chunks_mut(CHUNK))
+            .zip(seeds.chunks(CHUNK))
+        {
+            let k = &mut k[..sd.len()];
+            for (key, &seed) in k.iter_mut().zip(sd) {
+                *key = seed ^ h;
             }
+            pairs(k, scale, c, s);
         }
-    };
-    fill(keys, scale, out)
+    }
 }
 
 impl crate::Program {
@@ -456,10 +503,10 @@ mod tests {
         )
     }
 
-    /// cos 2πu in double-double: 4u = q + r by `round`, then the Taylor
-    /// series of sin and cos at πr/2 to 12 terms each (the first omitted
-    /// is below 2⁻⁷⁸).
-    fn ref_cos_turns(u: f64) -> Dd {
+    /// (cos 2πu, sin 2πu) in double-double: 4u = q + r by `round`, then
+    /// the Taylor series of sin and cos at πr/2 to 12 terms each (the first
+    /// omitted is below 2⁻⁷⁸).
+    fn ref_turns(u: f64) -> (Dd, Dd) {
         let v = 4.0 * u;
         let q = v.round();
         let r = v - q;
@@ -490,11 +537,19 @@ mod tests {
         let s = mul(x, s);
         let neg = |d: Dd| Dd(-d.0, -d.1);
         match (q as i64).rem_euclid(4) {
-            0 => c,
-            1 => neg(s),
-            2 => neg(c),
-            _ => s,
+            0 => (c, s),
+            1 => (neg(s), c),
+            2 => (neg(c), neg(s)),
+            _ => (s, neg(c)),
         }
+    }
+
+    fn ref_cos_turns(u: f64) -> Dd {
+        ref_turns(u).0
+    }
+
+    fn ref_sin_turns(u: f64) -> Dd {
+        ref_turns(u).1
     }
 
     /// |got − exact| in units in the last place of the exact value.
@@ -628,6 +683,42 @@ mod tests {
     }
 
     #[test]
+    fn sin_of_turns_is_within_0_75_ulp_over_the_unit_interval() {
+        let p = points();
+        let ours = errors(&p, sin_turns, ref_sin_turns);
+        // std's sin of the rounded angle, away from the sine's zeros (even
+        // quarter turns): within 4.9 ulp as for the cosine.
+        let far: Vec<f64> = p
+            .iter()
+            .copied()
+            .filter(|u| (4.0 * u).round() % 2.0 == 1.0)
+            .collect();
+        let std = errors(&far, |u| (std::f64::consts::TAU * u).sin(), ref_sin_turns);
+        println!(
+            "sin 2πu over {} points: ours max {:.4} ulp at u = {:e}, {} not the nearest double; \
+             std's sin(2π·u) away from the zeros, {} points: max {:.4} ulp, {} not the nearest",
+            p.len(),
+            ours.max,
+            ours.at,
+            ours.not_nearest,
+            far.len(),
+            std.max,
+            std.not_nearest
+        );
+        assert!(
+            std.max < 5.0,
+            "the reference disagrees with std: {}",
+            std.max
+        );
+        assert!(
+            ours.max <= 0.75,
+            "sin: {} ulp at u = {:e}",
+            ours.max,
+            ours.at
+        );
+    }
+
+    #[test]
     fn unit_open_is_the_plain_conversion() {
         let edges = [
             0,
@@ -649,45 +740,41 @@ mod tests {
 
     #[test]
     fn the_vector_paths_give_the_same_bits() {
-        // gaussian_block takes AVX2 where there is one; the portable path
-        // (SSE2 on x86-64) must give the same numbers.
-        let mut a = vec![0.0; 300];
-        let mut b = vec![0.0; 300];
-        gaussian_block(5, 1 << 40, &mut a);
-        gaussian_block_portable(5, 1 << 40, &mut b);
-        assert!(a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()));
-        // And from the ticks' hashes, on either path, for a shorter out.
-        let mut th = vec![0; 300];
-        tick_hashes(1 << 40, &mut th);
-        let mut c = vec![0.0; 299];
-        gaussian_block_hashed(5, &th, &mut c);
-        assert!(a.iter().zip(&c).all(|(x, y)| x.to_bits() == y.to_bits()));
-        fill(|i0, k| hashed_keys(5, &th[i0..], k), 1.0, &mut c);
-        assert!(a.iter().zip(&c).all(|(x, y)| x.to_bits() == y.to_bits()));
+        // gaussian_block and gaussian_grid take AVX2 where there is one; the
+        // portable paths (SSE2 on x86-64) must give the same numbers, for
+        // blocks that begin and end on either half of a pair.
+        for (tick0, len) in [(1u64 << 40, 300usize), (7, 129), (0, 1), (3, 2)] {
+            let mut a = vec![0.0; len];
+            let mut b = vec![0.0; len];
+            gaussian_block(5, tick0, &mut a);
+            gaussian_block_portable(5, tick0, &mut b);
+            assert!(a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()));
+        }
     }
 
     /// Ticks of many generators, scaled: each is its generator's number
     /// drawn alone times the scale, on the AVX2 path and the portable one,
-    /// for grids within a chunk, across chunks and across the counter's wrap.
+    /// for grids within a chunk, across chunks, from an odd tick and across
+    /// the counter's wrap.
     #[test]
     fn a_grid_of_ticks_and_generators_is_each_drawn_alone_and_scaled() {
         let seeds: Vec<u64> = (0..150).map(|k| mix(k ^ 0x5eed)).collect();
-        for (tick0, ticks, gens, scale) in [
+        for (tick0, pairs, gens, scale) in [
             (0u64, 1usize, 1usize, 1.0),
             (77, 3, 32, -0.37),
-            (u64::MAX - 2, 5, 150, 3e5),
-            (9, 8, 7, 0.5),
+            (u64::MAX - 3, 4, 150, 3e5),
+            (8, 4, 7, 0.5),
         ] {
-            let mut ths = vec![0; ticks];
-            tick_hashes(tick0, &mut ths);
+            let mut ph = vec![0; pairs];
+            pair_hashes(tick0, &mut ph);
             let seeds = &seeds[..gens];
-            let mut a = vec![f64::NAN; ticks * gens];
-            gaussian_grid(seeds, &ths, scale, &mut a);
-            let mut b = vec![f64::NAN; ticks * gens];
-            gaussian_grid_portable(seeds, &ths, scale, &mut b);
+            let mut a = vec![f64::NAN; 2 * pairs * gens];
+            gaussian_grid(seeds, &ph, scale, &mut a);
+            let mut b = vec![f64::NAN; 2 * pairs * gens];
+            gaussian_grid_portable(seeds, &ph, scale, &mut b);
             for (i, (x, y)) in a.iter().zip(&b).enumerate() {
                 let (t, p) = (i / gens, i % gens);
-                let tick = tick0.wrapping_add(t as u64);
+                let tick = (tick0 & !1).wrapping_add(t as u64);
                 let one = scale * gaussian(seeds[p], tick);
                 assert_eq!(x.to_bits(), one.to_bits(), "tick {tick} generator {p}");
                 assert_eq!(
@@ -696,6 +783,20 @@ mod tests {
                     "portable, tick {tick} generator {p}"
                 );
             }
+        }
+    }
+
+    /// The two halves of a pair are the radius times the cosine and the
+    /// sine of one angle.
+    #[test]
+    fn the_two_ticks_of_a_pair_share_radius_and_angle() {
+        for (seed, m) in [(1u64, 0u64), (42, 12345), (u64::MAX, u64::MAX >> 1)] {
+            let (a, b) = (gaussian(seed, 2 * m), gaussian(seed, 2 * m + 1));
+            let (u1, u2) = radius_and_angle(seed ^ mix(m));
+            let radius = (-2.0 * ln_positive(u1)).sqrt();
+            assert_eq!(a.to_bits(), (radius * cos_turns(u2)).to_bits());
+            assert_eq!(b.to_bits(), (radius * sin_turns(u2)).to_bits());
+            assert!(((a * a + b * b) / (radius * radius) - 1.0).abs() < 1e-15);
         }
     }
 
@@ -722,17 +823,18 @@ mod tests {
 
     #[test]
     fn the_numbers_are_within_a_few_ulps_of_the_c_librarys_box_muller() {
-        // Box–Muller on std's ln and cos of the rounded angle, as until
-        // December 2026. The angle's rounding alone moves the cosine by up
-        // to π·2⁻⁵² (absolute), so the bound is in units of ε·√(−2 ln u₁),
-        // the size of the number's scale.
+        // Box–Muller on std's ln, cos and sin of the rounded angle. The
+        // angle's rounding alone moves the cosine and the sine by up to
+        // π·2⁻⁵² (absolute), so the bound is in units of ε·√(−2 ln u₁), the
+        // size of the number's scale.
         let n = 200_000u64;
         let (mut worst, mut same, mut ulp_worst_far) = (0.0f64, 0u64, 0u64);
         for k in 0..n {
-            let h = mix(42 ^ mix(k));
+            let h = mix(42 ^ mix(k >> 1));
             let (u1, u2) = (unit_open(h), unit_open(mix(h)));
             let radius = (-2.0 * u1.ln()).sqrt();
-            let old = radius * (std::f64::consts::TAU * u2).cos();
+            let angle = std::f64::consts::TAU * u2;
+            let old = radius * if k & 1 == 0 { angle.cos() } else { angle.sin() };
             let new = gaussian(42, k);
             worst = worst.max((new - old).abs() / (radius * f64::EPSILON));
             same += u64::from(new.to_bits() == old.to_bits());
@@ -742,7 +844,7 @@ mod tests {
         }
         println!(
             "{n} numbers: {same} the same bits as std's Box–Muller; max |new − old| = \
-             {worst:.3} ε·√(−2 ln u₁); where |cos| > ½, at most {ulp_worst_far} ulp apart"
+             {worst:.3} ε·√(−2 ln u₁); where |cos| or |sin| > ½, at most {ulp_worst_far} ulp apart"
         );
         assert!(worst < 5.0, "{worst}");
         assert!(ulp_worst_far <= 12, "{ulp_worst_far}");

@@ -518,7 +518,13 @@ fn assert_same_run(a: &Run, b: &Run, names: &[&str]) {
         );
     }
     assert_eq!(a.overloads.len(), b.overloads.len());
-    for (oa, ob) in a.overloads.iter().zip(&b.overloads) {
+    // Elements that latch in the same step may be listed in either order.
+    let by_name = |r: &Run| {
+        let mut o = r.overloads.clone();
+        o.sort_by(|x, y| x.element.cmp(&y.element));
+        o
+    };
+    for (oa, ob) in by_name(a).iter().zip(&by_name(b)) {
         assert_eq!(oa.element, ob.element);
         assert!(
             (oa.first_time - ob.first_time).abs() <= 1e-10,
@@ -552,13 +558,14 @@ fn assert_same_run(a: &Run, b: &Run, names: &[&str]) {
 
 #[test]
 fn matrix_path_handles_modes_short_steps_off_grid_ticks_and_overloads() {
-    // A slowly growing oscillation (it overloads near t = 4) driven by noise whose
+    // A growing oscillation (a pot feeds −A back into A, so it overloads in
+    // the second OP segment whatever the noise's numbers) driven by noise whose
     // clock (0.025) is off the step grid (0.01), through IC, OP, HOLD, OP segments
     // whose lengths are not whole steps, sampled off the step grid (0.037) so the
     // Hermite slopes are used. Two inverters (of a state and of a summer) are
     // read from their sources on the matrix path. Both paths must report the
     // same run to rounding.
-    let body = "elements:\n  - {id: W, kind: noise, intensity: 0.01, seed: 5}\n  - {id: A, kind: integrator, ic: 0.2, inputs: [{from: B}, {from: W}]}\n  - {id: PG, kind: pot, setting: 0.15, input: A}\n  - {id: B, kind: integrator, inputs: [{from: C, gain: 4}]}\n  - {id: C, kind: summer, inputs: [{from: A}, {from: PG}]}\n  - {id: S, kind: summer, inputs: [{from: A}, {from: B}]}\n  - {id: NS, kind: inverter, inputs: [{from: S}]}\n  - {id: NA, kind: inverter, inputs: [{from: A}]}\nrun:\n  noise_clock: 0.025\n  modes: [{mode: ic, duration: 0.5}, {mode: op, duration: 1.234}, {mode: hold, duration: 0.3}, {mode: op, duration: 5.0055}]\n";
+    let body = "elements:\n  - {id: W, kind: noise, intensity: 0.01, seed: 5}\n  - {id: A, kind: integrator, ic: 0.3, inputs: [{from: B}, {from: W}, {from: PD}]}\n  - {id: PD, kind: pot, setting: 0.6, input: NA}\n  - {id: PG, kind: pot, setting: 0.15, input: A}\n  - {id: B, kind: integrator, inputs: [{from: C, gain: 4}]}\n  - {id: C, kind: summer, inputs: [{from: A}, {from: PG}]}\n  - {id: S, kind: summer, inputs: [{from: A}, {from: B}]}\n  - {id: NS, kind: inverter, inputs: [{from: S}]}\n  - {id: NA, kind: inverter, inputs: [{from: A}]}\nrun:\n  noise_clock: 0.025\n  modes: [{mode: ic, duration: 0.5}, {mode: op, duration: 1.234}, {mode: hold, duration: 0.3}, {mode: op, duration: 5.0055}]\n";
     let ((n1, p1), (n2, p2)) = both_paths(body);
     assert_eq!(
         p1.lti_rk4(0.01).unwrap().mirrors.len(),
@@ -731,7 +738,7 @@ fn a_mean_square_tail_takes_the_matrix_path_and_equals_the_four_stages() {
     // modes, off-grid noise clock and samples as the linear case. Nothing
     // reads the tail back, so RK4 is still one product a step, and it must
     // report the same run as the four stages to rounding.
-    let body = "elements:\n  - {id: W, kind: noise, intensity: 0.01, seed: 5}\n  - {id: A, kind: integrator, ic: 0.2, inputs: [{from: B}, {from: W}]}\n  - {id: PG, kind: pot, setting: 0.15, input: A}\n  - {id: B, kind: integrator, inputs: [{from: C, gain: 4}]}\n  - {id: C, kind: summer, inputs: [{from: A}, {from: PG}]}\n  - {id: S, kind: summer, inputs: [{from: A}, {from: B}]}\n  - {id: NS, kind: inverter, inputs: [{from: S}]}\n  - {id: Q, kind: multiplier, inputs: [{from: S}, {from: NS}]}\n  - {id: NQ, kind: inverter, inputs: [{from: Q}]}\n  - {id: PQ, kind: pot, setting: 0.5, input: Q}\n  - {id: MS, kind: integrator, inputs: [{from: PQ}, {from: W}]}\n  - {id: F, kind: function, input: A, table: [[-1, 0.5], [0, 0], [0.3, 0.2], [1, -0.4]]}\n  - {id: FI, kind: integrator, inputs: [{from: F}, {from: A}]}\nrun:\n  noise_clock: 0.025\n  modes: [{mode: ic, duration: 0.5}, {mode: op, duration: 1.234}, {mode: hold, duration: 0.3}, {mode: op, duration: 5.0055}]\n";
+    let body = "elements:\n  - {id: W, kind: noise, intensity: 0.01, seed: 5}\n  - {id: A, kind: integrator, ic: 0.3, inputs: [{from: B}, {from: W}, {from: PD}]}\n  - {id: PD, kind: pot, setting: 0.6, input: NA}\n  - {id: PG, kind: pot, setting: 0.15, input: A}\n  - {id: B, kind: integrator, inputs: [{from: C, gain: 4}]}\n  - {id: C, kind: summer, inputs: [{from: A}, {from: PG}]}\n  - {id: S, kind: summer, inputs: [{from: A}, {from: B}]}\n  - {id: NS, kind: inverter, inputs: [{from: S}]}\n  - {id: Q, kind: multiplier, inputs: [{from: S}, {from: NS}]}\n  - {id: NQ, kind: inverter, inputs: [{from: Q}]}\n  - {id: PQ, kind: pot, setting: 0.5, input: Q}\n  - {id: MS, kind: integrator, inputs: [{from: PQ}, {from: W}]}\n  - {id: F, kind: function, input: A, table: [[-1, 0.5], [0, 0], [0.3, 0.2], [1, -0.4]]}\n  - {id: FI, kind: integrator, inputs: [{from: F}, {from: A}]}\n  - {id: NA, kind: inverter, inputs: [{from: A}]}\nrun:\n  noise_clock: 0.025\n  modes: [{mode: ic, duration: 0.5}, {mode: op, duration: 1.234}, {mode: hold, duration: 0.3}, {mode: op, duration: 5.0055}]\n";
     let ((n1, p1), (n2, p2)) = both_paths(body);
     let l = p1.lti_rk4(0.01).unwrap();
     assert_eq!(l.nl.len(), 2, "Q and F are the tail's ops");
@@ -821,7 +828,8 @@ fn summer_chain(blocks: usize) -> String {
             format!("C{}", b - 1)
         };
         s.push_str(&format!(
-            "  - {{id: A{b}, kind: integrator, ic: 0.2, inputs: [{{from: B{b}}}, {{from: W}}]}}\n\
+            "  - {{id: A{b}, kind: integrator, ic: 0.3, inputs: [{{from: B{b}}}, {{from: W}}, {{from: PD{b}}}]}}\n\
+             \x20 - {{id: PD{b}, kind: pot, setting: 0.6, input: NA{b}}}\n\
              \x20 - {{id: PG{b}, kind: pot, setting: 0.15, input: A{b}}}\n\
              \x20 - {{id: PC{b}, kind: pot, setting: 0.05, input: {prev}}}\n\
              \x20 - {{id: B{b}, kind: integrator, inputs: [{{from: C{b}, gain: 4}}]}}\n\

@@ -54,20 +54,21 @@ fn study(c: &mut Criterion) {
     });
     // What the batched study spends on its noise: 2000 paths × 10,000 ticks,
     // as the study draws them: batches of DEFAULT_LANES paths, eight ticks
-    // of the whole batch at a time (`gaussian_grid`), each tick's half of
-    // the hash shared by the batch's paths.
+    // of the whole batch at a time (`gaussian_grid`), a Box–Muller pair
+    // for each two ticks, each pair's half of the hash shared by the batch's
+    // paths.
     g.bench_function("n2000/gaussians-only/1-thread", |b| {
         let lanes = anacomp_stats::DEFAULT_LANES;
         let mut grid = vec![0.0; 8 * lanes];
-        let mut th = [0u64; 8];
+        let mut ph = [0u64; 4];
         b.iter(|| {
             let mut s = 0.0;
             for k0 in (0..2000u64).step_by(lanes) {
                 let seeds: Vec<u64> = (k0..(k0 + lanes as u64).min(2000)).map(|k| 1 + k).collect();
                 let cells = &mut grid[..8 * seeds.len()];
                 for t0 in (0..10_000u64).step_by(8) {
-                    anacomp_program::tick_hashes(t0, &mut th);
-                    anacomp_program::gaussian_grid(&seeds, &th, 1.0, cells);
+                    anacomp_program::pair_hashes(t0, &mut ph);
+                    anacomp_program::gaussian_grid(&seeds, &ph, 1.0, cells);
                     s += cells[0];
                 }
             }

@@ -20,7 +20,7 @@
 use std::ops::Range;
 
 use anacomp_netlist::{Ic, Mode, Netlist, Part};
-use anacomp_program::{gaussian, gaussian_grid, tick_hashes, LtiRk4, Program};
+use anacomp_program::{gaussian, gaussian_grid, pair_hashes, LtiRk4, Program};
 use anacomp_run::{run, Record, RunOptions, Solver};
 use rayon::prelude::*;
 
@@ -57,8 +57,9 @@ pub const DEFAULT_LANES: usize = 32;
 /// Steps between two looks for a Ctrl-C and for a state gone non-finite.
 const CHECK_EVERY: usize = 128;
 
-/// Ticks of Gaussians drawn for all the paths of a batch at a time (a
-/// divisor of [`CHECK_EVERY`]).
+/// Ticks of Gaussians drawn for all the paths of a batch at a time: an
+/// even divisor of [`CHECK_EVERY`], so that each draw starts on the first
+/// tick of a Box–Muller pair.
 const NOISE_TICKS: usize = 8;
 
 /// One output value per (time, output) for one path; None when the study
@@ -390,7 +391,7 @@ impl Batch {
         }
         bufs.fill_row(n, 1.0);
         let seeds: Vec<u64> = (0..len).map(|p| study.seed(k0 + p as u64)).collect();
-        let mut th = [0u64; NOISE_TICKS];
+        let mut ph = [0u64; NOISE_TICKS / 2];
         let mut noise = vec![0.0; NOISE_TICKS * len];
         let mut out: Vec<Vec<Vec<f64>>> = vec![vec![Vec::new(); self.reads.len()]; len];
         let mut ws = study.prog.new_workspace();
@@ -426,9 +427,17 @@ impl Batch {
             let end = (s0 + CHECK_EVERY).min(self.steps);
             for t0 in (s0..end).step_by(NOISE_TICKS) {
                 let ticks = (end - t0).min(NOISE_TICKS);
-                // The ticks' held noise, each step's paths contiguous.
-                tick_hashes(t0 as u64, &mut th[..ticks]);
-                gaussian_grid(&seeds, &th[..ticks], self.scale, &mut noise[..ticks * len]);
+                // The ticks' held noise, each step's paths contiguous, from
+                // whole pairs of ticks (t0 is even); a last odd tick's
+                // partner is drawn and not used.
+                let pairs = ticks.div_ceil(2);
+                pair_hashes(t0 as u64, &mut ph[..pairs]);
+                gaussian_grid(
+                    &seeds,
+                    &ph[..pairs],
+                    self.scale,
+                    &mut noise[..2 * pairs * len],
+                );
                 for i in 0..ticks {
                     bufs.current_mut()[row..row + len]
                         .copy_from_slice(&noise[i * len..(i + 1) * len]);
