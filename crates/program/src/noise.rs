@@ -644,78 +644,52 @@ mod tests {
         );
     }
 
-    #[test]
-    fn cos_of_turns_is_within_0_75_ulp_over_the_unit_interval() {
+    /// One of the quarter-turn functions (`name`, ours and the
+    /// double-double reference) against the bound of 0.75 ulp on
+    /// [`points`], with std's function of the rounded angle 2π·u as a check
+    /// of the reference away from the function's zeros, the points whose
+    /// nearest quarter turn has the parity `away` (0: cos, 1: sin). There
+    /// std is within half an ulp plus the angle's errors, 2⁻⁵¹·|the other
+    /// function| for its rounding and 2.45·10⁻¹⁶·|…| for 2π's: at most 4.9
+    /// ulp. Near the zeros std's value is not the function of 2πu at all.
+    fn check_turns(
+        name: &str,
+        ours: fn(f64) -> f64,
+        reference: fn(f64) -> Dd,
+        std: fn(f64) -> f64,
+        away: f64,
+    ) {
         let p = points();
-        let ours = errors(&p, cos_turns, ref_cos_turns);
-        // std's cos of the rounded angle 2π·u is not cos 2πu near its zeros
-        // (odd quarter turns); near ±1 it is within half an ulp plus the
-        // angle's errors, 2⁻⁵¹·|sin| for its rounding and 2.45·10⁻¹⁶·|sin|
-        // for 2π's: at most 4.9 ulp.
+        let e = errors(&p, ours, reference);
         let far: Vec<f64> = p
             .iter()
             .copied()
-            .filter(|u| (4.0 * u).round() % 2.0 == 0.0)
+            .filter(|u| (4.0 * u).round() % 2.0 == away)
             .collect();
-        let std = errors(&far, |u| (std::f64::consts::TAU * u).cos(), ref_cos_turns);
+        let s = errors(&far, |u| std(std::f64::consts::TAU * u), reference);
         println!(
-            "cos 2πu over {} points: ours max {:.4} ulp at u = {:e}, {} not the nearest double; \
-             std's cos(2π·u) away from the zeros, {} points: max {:.4} ulp, {} not the nearest",
+            "{name} 2πu over {} points: ours max {:.4} ulp at u = {:e}, {} not the nearest double; \
+             std's {name}(2π·u) away from the zeros, {} points: max {:.4} ulp, {} not the nearest",
             p.len(),
-            ours.max,
-            ours.at,
-            ours.not_nearest,
+            e.max,
+            e.at,
+            e.not_nearest,
             far.len(),
-            std.max,
-            std.not_nearest
+            s.max,
+            s.not_nearest
         );
-        assert!(
-            std.max < 5.0,
-            "the reference disagrees with std: {}",
-            std.max
-        );
-        assert!(
-            ours.max <= 0.75,
-            "cos: {} ulp at u = {:e}",
-            ours.max,
-            ours.at
-        );
+        assert!(s.max < 5.0, "the reference disagrees with std: {}", s.max);
+        assert!(e.max <= 0.75, "{name}: {} ulp at u = {:e}", e.max, e.at);
+    }
+
+    #[test]
+    fn cos_of_turns_is_within_0_75_ulp_over_the_unit_interval() {
+        check_turns("cos", cos_turns, ref_cos_turns, f64::cos, 0.0);
     }
 
     #[test]
     fn sin_of_turns_is_within_0_75_ulp_over_the_unit_interval() {
-        let p = points();
-        let ours = errors(&p, sin_turns, ref_sin_turns);
-        // std's sin of the rounded angle, away from the sine's zeros (even
-        // quarter turns): within 4.9 ulp as for the cosine.
-        let far: Vec<f64> = p
-            .iter()
-            .copied()
-            .filter(|u| (4.0 * u).round() % 2.0 == 1.0)
-            .collect();
-        let std = errors(&far, |u| (std::f64::consts::TAU * u).sin(), ref_sin_turns);
-        println!(
-            "sin 2πu over {} points: ours max {:.4} ulp at u = {:e}, {} not the nearest double; \
-             std's sin(2π·u) away from the zeros, {} points: max {:.4} ulp, {} not the nearest",
-            p.len(),
-            ours.max,
-            ours.at,
-            ours.not_nearest,
-            far.len(),
-            std.max,
-            std.not_nearest
-        );
-        assert!(
-            std.max < 5.0,
-            "the reference disagrees with std: {}",
-            std.max
-        );
-        assert!(
-            ours.max <= 0.75,
-            "sin: {} ulp at u = {:e}",
-            ours.max,
-            ours.at
-        );
+        check_turns("sin", sin_turns, ref_sin_turns, f64::sin, 1.0);
     }
 
     #[test]
