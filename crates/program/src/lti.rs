@@ -472,11 +472,6 @@ impl BatchStates {
         }
     }
 
-    /// Paths side by side.
-    pub fn lanes(&self) -> usize {
-        self.lanes
-    }
-
     /// The current step's buffer, `x[row * lanes + path]`.
     pub fn current(&self) -> &[f64] {
         &self.data[self.at[self.cur]..self.at[self.cur] + self.len]

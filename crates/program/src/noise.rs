@@ -219,24 +219,32 @@ fn pair_hash(tick: u64) -> u64 {
     mix(tick >> 1)
 }
 
-/// The key of a pair: a seed xor its pair's hash ([`pair_hash`]).
+/// Box–Muller's two uniforms (u₁, u₂) from the key of a pair: a seed xor
+/// its pair's hash ([`pair_hash`]).
 #[inline(always)]
-fn radius_and_angle(key: u64) -> (f64, f64) {
+fn uniforms(key: u64) -> (f64, f64) {
     let h = mix(key);
     (unit_open(h), unit_open(mix(h)))
+}
+
+/// The pair itself: √(−2 ln u₁) times (cos 2πu₂, sin 2πu₂).
+#[inline(always)]
+fn box_muller(u1: f64, u2: f64) -> (f64, f64) {
+    let radius = (-2.0 * ln_positive(u1)).sqrt();
+    let (c, s) = cos_sin_turns(u2);
+    (radius * c, radius * s)
 }
 
 /// A standard normal number for (seed, tick), by Box–Muller: the cosine
 /// half of the pair of ticks 2m, 2m + 1 (m = tick / 2) for an even tick,
 /// the sine half for an odd one.
 pub fn gaussian(seed: u64, tick: u64) -> f64 {
-    let (u1, u2) = radius_and_angle(seed ^ pair_hash(tick));
-    let radius = (-2.0 * ln_positive(u1)).sqrt();
-    let (c, s) = cos_sin_turns(u2);
+    let (u1, u2) = uniforms(seed ^ pair_hash(tick));
+    let (c, s) = box_muller(u1, u2);
     if tick & 1 == 0 {
-        radius * c
+        c
     } else {
-        radius * s
+        s
     }
 }
 
@@ -260,13 +268,12 @@ fn pairs(keys: &[u64], scale: f64, c: &mut [f64], s: &mut [f64]) {
     let mut u2 = [0.0f64; CHUNK];
     let (u1, u2) = (&mut u1[..len], &mut u2[..len]);
     for ((a, b), &key) in u1.iter_mut().zip(u2.iter_mut()).zip(keys) {
-        (*a, *b) = radius_and_angle(key);
+        (*a, *b) = uniforms(key);
     }
     for (((co, si), &a), &b) in c.iter_mut().zip(s.iter_mut()).zip(u1.iter()).zip(u2.iter()) {
-        let radius = (-2.0 * ln_positive(a)).sqrt();
-        let (x, y) = cos_sin_turns(b);
-        *co = scale * (radius * x);
-        *si = scale * (radius * y);
+        let (x, y) = box_muller(a, b);
+        *co = scale * x;
+        *si = scale * y;
     }
 }
 
@@ -766,7 +773,7 @@ mod tests {
     fn the_two_ticks_of_a_pair_share_radius_and_angle() {
         for (seed, m) in [(1u64, 0u64), (42, 12345), (u64::MAX, u64::MAX >> 1)] {
             let (a, b) = (gaussian(seed, 2 * m), gaussian(seed, 2 * m + 1));
-            let (u1, u2) = radius_and_angle(seed ^ mix(m));
+            let (u1, u2) = uniforms(seed ^ mix(m));
             let radius = (-2.0 * ln_positive(u1)).sqrt();
             assert_eq!(a.to_bits(), (radius * cos_turns(u2)).to_bits());
             assert_eq!(b.to_bits(), (radius * sin_turns(u2)).to_bits());
