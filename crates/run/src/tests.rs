@@ -556,6 +556,15 @@ fn assert_same_run(a: &Run, b: &Run, names: &[&str]) {
     assert_eq!(a.stats.steps, b.stats.steps);
 }
 
+/// The matrix-path tests' oscillator: it grows (PD feeds −A back into A),
+/// so it overloads in the second OP segment whatever the noise's numbers,
+/// with an inverter of a summer (NS) and of a state (NA).
+const OSCILLATOR: &str = "  - {id: W, kind: noise, intensity: 0.01, seed: 5}\n  - {id: A, kind: integrator, ic: 0.3, inputs: [{from: B}, {from: W}, {from: PD}]}\n  - {id: PD, kind: pot, setting: 0.6, input: NA}\n  - {id: PG, kind: pot, setting: 0.15, input: A}\n  - {id: B, kind: integrator, inputs: [{from: C, gain: 4}]}\n  - {id: C, kind: summer, inputs: [{from: A}, {from: PG}]}\n  - {id: S, kind: summer, inputs: [{from: A}, {from: B}]}\n  - {id: NS, kind: inverter, inputs: [{from: S}]}\n  - {id: NA, kind: inverter, inputs: [{from: A}]}\n";
+
+/// IC, OP, HOLD and OP segments whose lengths are not whole steps, and a
+/// noise clock off the step grid.
+const FOUR_SEGMENTS: &str = "run:\n  noise_clock: 0.025\n  modes: [{mode: ic, duration: 0.5}, {mode: op, duration: 1.234}, {mode: hold, duration: 0.3}, {mode: op, duration: 5.0055}]\n";
+
 #[test]
 fn matrix_path_handles_modes_short_steps_off_grid_ticks_and_overloads() {
     // A growing oscillation (a pot feeds −A back into A, so it overloads in
@@ -565,8 +574,8 @@ fn matrix_path_handles_modes_short_steps_off_grid_ticks_and_overloads() {
     // Hermite slopes are used. Two inverters (of a state and of a summer) are
     // read from their sources on the matrix path. Both paths must report the
     // same run to rounding.
-    let body = "elements:\n  - {id: W, kind: noise, intensity: 0.01, seed: 5}\n  - {id: A, kind: integrator, ic: 0.3, inputs: [{from: B}, {from: W}, {from: PD}]}\n  - {id: PD, kind: pot, setting: 0.6, input: NA}\n  - {id: PG, kind: pot, setting: 0.15, input: A}\n  - {id: B, kind: integrator, inputs: [{from: C, gain: 4}]}\n  - {id: C, kind: summer, inputs: [{from: A}, {from: PG}]}\n  - {id: S, kind: summer, inputs: [{from: A}, {from: B}]}\n  - {id: NS, kind: inverter, inputs: [{from: S}]}\n  - {id: NA, kind: inverter, inputs: [{from: A}]}\nrun:\n  noise_clock: 0.025\n  modes: [{mode: ic, duration: 0.5}, {mode: op, duration: 1.234}, {mode: hold, duration: 0.3}, {mode: op, duration: 5.0055}]\n";
-    let ((n1, p1), (n2, p2)) = both_paths(body);
+    let body = format!("elements:\n{OSCILLATOR}{FOUR_SEGMENTS}");
+    let ((n1, p1), (n2, p2)) = both_paths(&body);
     assert_eq!(
         p1.lti_rk4(0.01).unwrap().mirrors.len(),
         2,
@@ -738,8 +747,10 @@ fn a_mean_square_tail_takes_the_matrix_path_and_equals_the_four_stages() {
     // modes, off-grid noise clock and samples as the linear case. Nothing
     // reads the tail back, so RK4 is still one product a step, and it must
     // report the same run as the four stages to rounding.
-    let body = "elements:\n  - {id: W, kind: noise, intensity: 0.01, seed: 5}\n  - {id: A, kind: integrator, ic: 0.3, inputs: [{from: B}, {from: W}, {from: PD}]}\n  - {id: PD, kind: pot, setting: 0.6, input: NA}\n  - {id: PG, kind: pot, setting: 0.15, input: A}\n  - {id: B, kind: integrator, inputs: [{from: C, gain: 4}]}\n  - {id: C, kind: summer, inputs: [{from: A}, {from: PG}]}\n  - {id: S, kind: summer, inputs: [{from: A}, {from: B}]}\n  - {id: NS, kind: inverter, inputs: [{from: S}]}\n  - {id: Q, kind: multiplier, inputs: [{from: S}, {from: NS}]}\n  - {id: NQ, kind: inverter, inputs: [{from: Q}]}\n  - {id: PQ, kind: pot, setting: 0.5, input: Q}\n  - {id: MS, kind: integrator, inputs: [{from: PQ}, {from: W}]}\n  - {id: F, kind: function, input: A, table: [[-1, 0.5], [0, 0], [0.3, 0.2], [1, -0.4]]}\n  - {id: FI, kind: integrator, inputs: [{from: F}, {from: A}]}\n  - {id: NA, kind: inverter, inputs: [{from: A}]}\nrun:\n  noise_clock: 0.025\n  modes: [{mode: ic, duration: 0.5}, {mode: op, duration: 1.234}, {mode: hold, duration: 0.3}, {mode: op, duration: 5.0055}]\n";
-    let ((n1, p1), (n2, p2)) = both_paths(body);
+    let body = format!(
+        "elements:\n{OSCILLATOR}  - {{id: Q, kind: multiplier, inputs: [{{from: S}}, {{from: NS}}]}}\n  - {{id: NQ, kind: inverter, inputs: [{{from: Q}}]}}\n  - {{id: PQ, kind: pot, setting: 0.5, input: Q}}\n  - {{id: MS, kind: integrator, inputs: [{{from: PQ}}, {{from: W}}]}}\n  - {{id: F, kind: function, input: A, table: [[-1, 0.5], [0, 0], [0.3, 0.2], [1, -0.4]]}}\n  - {{id: FI, kind: integrator, inputs: [{{from: F}}, {{from: A}}]}}\n{FOUR_SEGMENTS}"
+    );
+    let ((n1, p1), (n2, p2)) = both_paths(&body);
     let l = p1.lti_rk4(0.01).unwrap();
     assert_eq!(l.nl.len(), 2, "Q and F are the tail's ops");
     assert!(
@@ -839,7 +850,7 @@ fn summer_chain(blocks: usize) -> String {
              \x20 - {{id: NA{b}, kind: inverter, inputs: [{{from: A{b}}}]}}\n"
         ));
     }
-    s.push_str("run:\n  noise_clock: 0.025\n  modes: [{mode: ic, duration: 0.5}, {mode: op, duration: 1.234}, {mode: hold, duration: 0.3}, {mode: op, duration: 5.0055}]\n");
+    s.push_str(FOUR_SEGMENTS);
     s
 }
 
